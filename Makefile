@@ -1,0 +1,286 @@
+# zoomcal: the one entry point.
+#
+#   make deps      install missing Debian packages (apt-get as root, sudo otherwise)
+#   make / all     build/lib/libzoomcal.{a,so}, build/bin/zoomcal, build/bin/zc-*
+#   make test      every cmocka suite and fuzz-corpus replay, plain and under ASan+UBSan
+#   make demo      the main job on built-in data
+#   make bench     side-by-side benchmarks against OpenCV / GSL
+#   make cross     lib (and firmware_tools' pure core) for Cortex-M4F, sizes and stack use
+#   make fuzz      libFuzzer harnesses for FUZZ_TIME seconds each
+#   make install PREFIX=/usr/local
+#   make clean
+#
+# Layout conventions (so a new file needs no Makefile change):
+#   lib/src/*.c                       -> libzoomcal (C99, libm only)
+#   firmware_tools/core/*.c           -> pure, freestanding decoders/codecs (also cross-built)
+#   firmware_tools/io/*.c             -> device I/O (libgpiod, V4L2, termios)
+#   firmware_tools/tools/<name>.c     -> build/bin/<name> (one main each)
+#   calibrate/**/*.cpp but main.cpp   -> the host core (C++17, Eigen, OpenCV)
+#   calibrate/main.cpp                -> build/bin/zoomcal
+#   tests/lib/test_*.c                -> cmocka suites against libzoomcal
+#   tests/firmware_tools/test_*.c     -> cmocka suites against firmware_tools
+#   tests/calibrate/test_*.cpp        -> cmocka suites against the host core
+#   tests/fuzz/fuzz_<part>_<name>.c|cpp, corpus in tests/fuzz/corpus/<part>_<name>/
+#   bench/bench_*.c|cpp               -> benchmark programs run by `make bench`
+#   */*.mk, tests/*/*.mk              -> per-part additions, included below
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+BUILD ?= build
+SAN ?= 0
+PREFIX ?= /usr/local
+FUZZ_TIME ?= 60
+CC := gcc
+CXX := g++
+CROSS_CC := arm-none-eabi-gcc
+PKG_CONFIG ?= pkg-config
+
+# Debian packages the project needs; `make deps` installs the missing ones.
+DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
+	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
+	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev
+
+ifeq ($(NODEPS),1)
+DEPS :=
+else
+DEPS := deps
+endif
+
+OPT := -O2 -g
+WARN := -Wall -Wextra -Werror
+ifeq ($(SAN),1)
+SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+else
+SANFLAGS :=
+endif
+
+CFLAGS := -std=c99 $(WARN) $(OPT) $(SANFLAGS) -MMD -MP
+CXXFLAGS := -std=c++17 $(WARN) $(OPT) $(SANFLAGS) -MMD -MP
+LDFLAGS := $(SANFLAGS)
+
+LIB_INC := -Ilib/include
+# pkg-config is evaluated lazily (=), so `make deps` can run before the packages exist.
+PC = $(shell $(PKG_CONFIG) --cflags $(1) 2>/dev/null)
+PL = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
+CMOCKA_CFLAGS = $(call PC,cmocka)
+CMOCKA_LIBS = $(call PL,cmocka)
+HOST_PKGS := eigen3 opencv4
+HOST_CFLAGS = $(call PC,$(HOST_PKGS))
+HOST_LIBS = $(call PL,opencv4)
+FW_PKGS := libgpiod libv4l2
+FW_CFLAGS = $(call PC,$(FW_PKGS))
+FW_LIBS = $(call PL,$(FW_PKGS)) -lutil
+GSL_LIBS = $(call PL,gsl)
+GSL_CFLAGS = $(call PC,gsl)
+
+# ---------------------------------------------------------------- sources
+LIB_SRCS := $(wildcard lib/src/*.c)
+LIB_HDRS := $(wildcard lib/include/zoomcal/*.h)
+LIB_OBJS := $(LIB_SRCS:%.c=$(BUILD)/obj/%.o)
+LIB_A := $(BUILD)/lib/libzoomcal.a
+LIB_SO := $(BUILD)/lib/libzoomcal.so
+
+FW_CORE_SRCS := $(wildcard firmware_tools/core/*.c)
+FW_IO_SRCS := $(wildcard firmware_tools/io/*.c)
+FW_TOOL_SRCS := $(wildcard firmware_tools/tools/*.c)
+FW_OBJS := $(FW_CORE_SRCS:%.c=$(BUILD)/obj/%.o) $(FW_IO_SRCS:%.c=$(BUILD)/obj/%.o)
+FW_A := $(if $(FW_OBJS),$(BUILD)/lib/libzcfw.a)
+FW_TOOLS := $(patsubst firmware_tools/tools/%.c,$(BUILD)/bin/%,$(FW_TOOL_SRCS))
+FW_INC := -Ifirmware_tools
+
+CAL_SRCS := $(filter-out calibrate/main.cpp,$(shell find calibrate -name '*.cpp' 2>/dev/null | sort))
+CAL_OBJS := $(CAL_SRCS:%.cpp=$(BUILD)/obj/%.o)
+CAL_A := $(if $(CAL_OBJS),$(BUILD)/lib/libzccalib.a)
+CAL_BIN := $(if $(wildcard calibrate/main.cpp),$(BUILD)/bin/zoomcal)
+CAL_INC := -Icalibrate
+
+# ---------------------------------------------------------------- tests
+TEST_LIB_SRCS := $(wildcard tests/lib/test_*.c)
+TEST_FW_SRCS := $(wildcard tests/firmware_tools/test_*.c)
+TEST_CAL_SRCS := $(wildcard tests/calibrate/test_*.cpp)
+TEST_LIB_BINS := $(TEST_LIB_SRCS:%.c=$(BUILD)/%)
+TEST_FW_BINS := $(TEST_FW_SRCS:%.c=$(BUILD)/%)
+TEST_CAL_BINS := $(TEST_CAL_SRCS:%.cpp=$(BUILD)/%)
+
+FUZZ_SRCS := $(wildcard tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp)
+FUZZ_NAMES := $(basename $(notdir $(FUZZ_SRCS)))
+FUZZ_REPLAY_BINS := $(FUZZ_NAMES:%=$(BUILD)/fuzz-replay/%)
+
+# Parts append to these in their .mk files.
+TEST_BINS := $(TEST_LIB_BINS) $(TEST_FW_BINS) $(TEST_CAL_BINS) $(FUZZ_REPLAY_BINS)
+TEST_EXTRA :=
+ALL_EXTRA :=
+BENCH_EXTRA :=
+DEMO_DEPS :=
+
+BENCH_SRCS := $(wildcard bench/bench_*.c bench/bench_*.cpp)
+BENCH_BINS := $(patsubst bench/%,$(BUILD)/bench/%,$(basename $(BENCH_SRCS)))
+
+-include $(wildcard lib/*.mk firmware_tools/*.mk calibrate/*.mk tables/*.mk tests/*/*.mk bench/*.mk)
+
+.PHONY: all deps test run-tests demo bench cross fuzz install clean
+all: $(LIB_A) $(LIB_SO) $(FW_TOOLS) $(CAL_BIN) $(ALL_EXTRA)
+
+deps:
+	@scripts/deps.sh $(DEPS_PACKAGES)
+
+# ---------------------------------------------------------------- compile rules
+$(BUILD)/obj/lib/%.o: lib/%.c $(MAKEFILE_LIST) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -fPIC $(LIB_INC) -Ilib/src -c $< -o $@
+
+$(BUILD)/obj/firmware_tools/core/%.o: firmware_tools/core/%.c | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) $(LIB_INC) $(FW_INC) -c $< -o $@
+
+$(BUILD)/obj/firmware_tools/%.o: firmware_tools/%.c | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) $(FW_INC) $(FW_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/calibrate/%.o: calibrate/%.cpp | $(DEPS)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) -c $< -o $@
+
+$(LIB_A): $(LIB_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+
+$(LIB_SO): $(LIB_OBJS)
+	@mkdir -p $(@D)
+	$(CC) -shared $(LDFLAGS) -Wl,-soname,libzoomcal.so.0 -o $@ $^ -lm
+
+ifneq ($(FW_A),)
+$(FW_A): $(FW_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+endif
+
+ifneq ($(CAL_A),)
+$(CAL_A): $(CAL_OBJS)
+	@mkdir -p $(@D)
+	rm -f $@ && ar rcs $@ $^
+endif
+
+$(BUILD)/bin/zoomcal: $(BUILD)/obj/calibrate/main.o $(CAL_A) $(LIB_A)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^ $(HOST_LIBS) -lm
+
+$(BUILD)/bin/%: $(BUILD)/obj/firmware_tools/tools/%.o $(FW_A) $(LIB_A)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(FW_LIBS) -lm
+
+# ---------------------------------------------------------------- tests
+$(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) -Ilib/src $(FW_INC) -Itests $(CMOCKA_CFLAGS) $(FW_CFLAGS) -c $< -o $@
+
+$(BUILD)/obj/tests/%.o: tests/%.cpp | $(DEPS)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) -Itests $(CMOCKA_CFLAGS) $(HOST_CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/lib/%: $(BUILD)/obj/tests/lib/%.o $(LIB_A)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) -lm
+
+$(BUILD)/tests/firmware_tools/%: $(BUILD)/obj/tests/firmware_tools/%.o $(FW_A) $(LIB_A)
+	@mkdir -p $(@D)
+	$(CC) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(FW_LIBS) -lm
+
+$(BUILD)/tests/calibrate/%: $(BUILD)/obj/tests/calibrate/%.o $(CAL_A) $(LIB_A)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(HOST_LIBS) -lm
+
+# Fuzz harnesses replayed over their corpus by a plain driver (gcc, so also under ASan+UBSan).
+FUZZ_PART_LIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_A) $(LIB_A),$(if $(filter fuzz_calib_%,$(1)),$(CAL_A) $(LIB_A),$(LIB_A)))
+FUZZ_PART_LDLIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_LIBS),$(if $(filter fuzz_calib_%,$(1)),$(HOST_LIBS),))
+
+.SECONDARY:
+.SECONDEXPANSION:
+$(BUILD)/fuzz-replay/%: $(BUILD)/obj/tests/fuzz/%.o $(BUILD)/obj/tests/fuzz/replay_main.o $$(call FUZZ_PART_LIBS,$$*)
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) -o $@ $^ $(call FUZZ_PART_LDLIBS,$*) -lm
+
+$(BUILD)/obj/tests/fuzz/replay_main.o: tests/fuzz/replay_main.c | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE -c $< -o $@
+
+# `make test`: both variants; run-tests runs one variant's binaries.
+test: | $(DEPS)
+	$(MAKE) --no-print-directory NODEPS=1 BUILD=build run-tests
+	$(MAKE) --no-print-directory NODEPS=1 BUILD=build/san SAN=1 run-tests
+
+run-tests: $(TEST_BINS) $(TEST_EXTRA)
+	@ZC_SOURCE_DIR=$(CURDIR) ZC_SHARED_DIR=$(abspath $(CURDIR)/../shared) \
+	  scripts/run-tests.sh "$(BUILD)" $(TEST_BINS)
+
+# ---------------------------------------------------------------- bench
+$(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(LIB_A) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(LIB_A) $(HOST_LIBS) $(GSL_LIBS) -lm
+
+$(BUILD)/bench/%: bench/%.c $(FW_A) $(LIB_A) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) $(FW_INC) -o $@ $< $(FW_A) $(LIB_A) $(FW_LIBS) -lm
+
+bench: $(BENCH_BINS) $(BENCH_EXTRA) | $(DEPS)
+	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; ZC_SOURCE_DIR=$(CURDIR) $$b; done
+
+# ---------------------------------------------------------------- demo
+demo: all $(DEMO_DEPS) | $(DEPS)
+	@BUILD=$(BUILD) scripts/demo.sh
+
+# ---------------------------------------------------------------- cross (Cortex-M4F)
+CROSS_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DZC_REAL_FLOAT \
+	-std=c99 $(WARN) -Os -ffunction-sections -fdata-sections -fstack-usage -ffreestanding
+CROSS_DIR := $(BUILD)/cross
+CROSS_LIB_OBJS := $(LIB_SRCS:lib/src/%.c=$(CROSS_DIR)/lib/%.o)
+CROSS_FW_OBJS := $(FW_CORE_SRCS:firmware_tools/core/%.c=$(CROSS_DIR)/fw/%.o)
+
+$(CROSS_DIR)/lib/%.o: lib/src/%.c $(LIB_HDRS) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(CROSS_FLAGS) $(LIB_INC) -Ilib/src -c $< -o $@
+
+$(CROSS_DIR)/fw/%.o: firmware_tools/core/%.c $(LIB_HDRS) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(CROSS_FLAGS) $(LIB_INC) $(FW_INC) -c $< -o $@
+
+$(CROSS_DIR)/libzoomcal.a: $(CROSS_LIB_OBJS)
+	rm -f $@ && arm-none-eabi-ar rcs $@ $^
+
+$(CROSS_DIR)/libzcfw.a: $(CROSS_FW_OBJS)
+	rm -f $@ && arm-none-eabi-ar rcs $@ $^
+
+cross: $(CROSS_DIR)/libzoomcal.a $(if $(CROSS_FW_OBJS),$(CROSS_DIR)/libzcfw.a) | $(DEPS)
+	@scripts/cross-report.sh $(CROSS_DIR)/libzoomcal.a lib $(CROSS_DIR)/lib
+	@if [ -f $(CROSS_DIR)/libzcfw.a ]; then scripts/cross-report.sh $(CROSS_DIR)/libzcfw.a firmware_tools/core $(CROSS_DIR)/fw; fi
+
+# ---------------------------------------------------------------- fuzz (clang libFuzzer)
+FUZZ_DIR := $(BUILD)/fuzz
+FUZZ_CFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined $(LIB_INC) -Ilib/src $(FW_INC) $(CAL_INC)
+
+$(FUZZ_DIR)/%: tests/fuzz/%.c $(LIB_SRCS) $(FW_CORE_SRCS) | $(DEPS)
+	@mkdir -p $(@D)
+	clang -std=c99 $(FUZZ_CFLAGS) -o $@ $< $(LIB_SRCS) $(if $(filter fuzz_fw_%,$*),$(FW_CORE_SRCS)) -lm
+
+fuzz: $(FUZZ_NAMES:%=$(FUZZ_DIR)/%) | $(DEPS)
+	@set -e; for n in $(FUZZ_NAMES); do \
+	  mkdir -p $(FUZZ_DIR)/corpus-$$n tests/fuzz/corpus/$$n; \
+	  echo "== fuzzing $$n for $(FUZZ_TIME) s"; \
+	  $(FUZZ_DIR)/$$n -max_total_time=$(FUZZ_TIME) -timeout=5 $(FUZZ_DIR)/corpus-$$n tests/fuzz/corpus/$$n; \
+	done
+
+# ---------------------------------------------------------------- install
+install: all
+	install -d $(DESTDIR)$(PREFIX)/include/zoomcal $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin
+	install -m 644 $(LIB_HDRS) $(DESTDIR)$(PREFIX)/include/zoomcal/
+	install -m 644 $(LIB_A) $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(LIB_SO) $(DESTDIR)$(PREFIX)/lib/libzoomcal.so.0
+	ln -sf libzoomcal.so.0 $(DESTDIR)$(PREFIX)/lib/libzoomcal.so
+	$(if $(strip $(CAL_BIN) $(FW_TOOLS)),install -m 755 $(CAL_BIN) $(FW_TOOLS) $(DESTDIR)$(PREFIX)/bin/)
+	sed -e 's|@PREFIX@|$(PREFIX)|g' lib/zoomcal.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/zoomcal.pc
+
+clean:
+	rm -rf build
+
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
