@@ -162,7 +162,8 @@ $(CAL_A): $(CAL_OBJS)
 	rm -f $@ && ar rcs $@ $^
 endif
 
-$(BUILD)/bin/zoomcal: $(BUILD)/obj/calibrate/main.o $(CAL_A) $(LIB_A)
+# Objects linked directly, not from the archive, so every subcommand registrar is kept.
+$(BUILD)/bin/zoomcal: $(BUILD)/obj/calibrate/main.o $(CAL_OBJS) $(LIB_A)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(HOST_LIBS) -lm
 

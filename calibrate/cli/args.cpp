@@ -1,0 +1,161 @@
+#include "cli/args.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+
+namespace zc::cli {
+
+Args::Args(int argc, char **argv, const std::set<std::string> &valued,
+           const std::set<std::string> &flags)
+{
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        if (a == "--help" || a == "-h") {
+            help_ = true;
+            continue;
+        }
+        if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
+            std::string name = a.substr(2), value;
+            bool inline_value = false;
+            auto eq = name.find('=');
+            if (eq != std::string::npos) {
+                value = name.substr(eq + 1);
+                name = name.substr(0, eq);
+                inline_value = true;
+            }
+            if (flags.count(name)) {
+                if (inline_value)
+                    throw UsageError("option --" + name + " takes no value");
+                flags_.insert(name);
+            } else if (valued.count(name)) {
+                if (!inline_value) {
+                    if (i + 1 >= argc)
+                        throw UsageError("option --" + name + " needs a value");
+                    value = argv[++i];
+                }
+                values_[name] = value;
+            } else {
+                throw UsageError("unknown option --" + name);
+            }
+            continue;
+        }
+        positional_.push_back(a);
+    }
+}
+
+std::string Args::str(const std::string &name) const
+{
+    auto it = values_.find(name);
+    if (it == values_.end())
+        throw UsageError("missing required option --" + name);
+    return it->second;
+}
+
+std::string Args::str(const std::string &name, const std::string &def) const
+{
+    auto it = values_.find(name);
+    return it == values_.end() ? def : it->second;
+}
+
+double Args::real(const std::string &name) const
+{
+    auto v = parse_real(str(name));
+    if (!v)
+        throw UsageError("option --" + name + ": '" + str(name) + "' is not a finite number");
+    return *v;
+}
+
+double Args::real(const std::string &name, double def) const
+{
+    return has(name) ? real(name) : def;
+}
+
+long Args::integer(const std::string &name) const
+{
+    auto v = parse_integer(str(name));
+    if (!v)
+        throw UsageError("option --" + name + ": '" + str(name) + "' is not an integer");
+    return *v;
+}
+
+long Args::integer(const std::string &name, long def) const
+{
+    return has(name) ? integer(name) : def;
+}
+
+std::vector<std::string> Args::list(const std::string &name) const
+{
+    if (!has(name))
+        return {};
+    std::vector<std::string> out;
+    for (auto &s : split(str(name), ','))
+        if (!trim(s).empty())
+            out.push_back(trim(s));
+    return out;
+}
+
+std::vector<double> Args::reals(const std::string &name) const
+{
+    std::vector<double> out;
+    for (auto &s : list(name)) {
+        auto v = parse_real(s);
+        if (!v)
+            throw UsageError("option --" + name + ": '" + s + "' is not a finite number");
+        out.push_back(*v);
+    }
+    return out;
+}
+
+std::optional<double> parse_real(const std::string &text)
+{
+    std::string t = trim(text);
+    if (t.empty())
+        return std::nullopt;
+    char *end = nullptr;
+    errno = 0;
+    double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v))
+        return std::nullopt;
+    return v;
+}
+
+std::optional<long> parse_integer(const std::string &text)
+{
+    std::string t = trim(text);
+    if (t.empty())
+        return std::nullopt;
+    char *end = nullptr;
+    errno = 0;
+    long v = std::strtol(t.c_str(), &end, 10);
+    if (end != t.c_str() + t.size() || errno == ERANGE)
+        return std::nullopt;
+    return v;
+}
+
+std::vector<std::string> split(const std::string &text, char sep)
+{
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : text) {
+        if (c == sep) {
+            out.push_back(cur);
+            cur.clear();
+        } else {
+            cur.push_back(c);
+        }
+    }
+    out.push_back(cur);
+    return out;
+}
+
+std::string trim(const std::string &text)
+{
+    size_t b = text.find_first_not_of(" \t\r");
+    if (b == std::string::npos)
+        return "";
+    size_t e = text.find_last_not_of(" \t\r");
+    return text.substr(b, e - b + 1);
+}
+
+} // namespace zc::cli

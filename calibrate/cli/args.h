@@ -1,0 +1,54 @@
+// A small command-line parser shared by the subcommands: `--name value`, `--name=value`,
+// boolean `--flag`, and positional arguments. Unknown options and missing or malformed
+// values throw zc::UsageError naming the option.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+
+namespace zc::cli {
+
+class Args {
+  public:
+    // `valued`: options that take a value; `flags`: boolean options. Both without "--".
+    // argv[0] (the subcommand name) is skipped; `--help`/`-h` sets help().
+    Args(int argc, char **argv, const std::set<std::string> &valued,
+         const std::set<std::string> &flags = {});
+
+    bool help() const { return help_; }
+    bool flag(const std::string &name) const { return flags_.count(name) != 0; }
+    bool has(const std::string &name) const { return values_.count(name) != 0; }
+    const std::vector<std::string> &positional() const { return positional_; }
+
+    std::string str(const std::string &name) const;                       // required
+    std::string str(const std::string &name, const std::string &def) const; // optional
+    double real(const std::string &name) const;                           // required, finite
+    double real(const std::string &name, double def) const;
+    long integer(const std::string &name) const;
+    long integer(const std::string &name, long def) const;
+    // Comma-separated list ("a,b,c"); empty when absent.
+    std::vector<std::string> list(const std::string &name) const;
+    std::vector<double> reals(const std::string &name) const;
+
+  private:
+    bool help_ = false;
+    std::map<std::string, std::string> values_;
+    std::set<std::string> flags_;
+    std::vector<std::string> positional_;
+};
+
+// Parses a whole string as a finite double; nullopt if it is not one.
+std::optional<double> parse_real(const std::string &text);
+// Parses a whole string as a base-10 integer; nullopt if it is not one.
+std::optional<long> parse_integer(const std::string &text);
+// Splits on a separator, keeping empty fields.
+std::vector<std::string> split(const std::string &text, char sep);
+// Removes leading and trailing blanks (space, tab, CR).
+std::string trim(const std::string &text);
+
+} // namespace zc::cli

@@ -1,0 +1,59 @@
+// zoomcal: the host tool. Dispatches to the registered subcommands (cli/command.h).
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "cli/command.h"
+#include "zoomcal/zoomcal.h"
+
+static void usage(FILE *out)
+{
+    std::fprintf(out, "usage: zoomcal SUBCOMMAND [OPTIONS]   (zoomcal SUBCOMMAND --help)\n\n"
+                      "zoom-lens camera calibration (Li & Lavest, KTH 1995), version %s\n\n"
+                      "subcommands:\n",
+                 ZOOMCAL_VERSION_STRING);
+    auto cmds = zc::cli::commands();
+    std::sort(cmds.begin(), cmds.end(), [](const zc::cli::Command &a, const zc::cli::Command &b) {
+        return std::strcmp(a.name, b.name) < 0;
+    });
+    for (const auto &c : cmds)
+        std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    std::string name = argv[1];
+    if (name == "--help" || name == "-h" || name == "help") {
+        usage(stdout);
+        return 0;
+    }
+    if (name == "--version") {
+        std::printf("zoomcal %s\n", ZOOMCAL_VERSION_STRING);
+        return 0;
+    }
+    for (const auto &c : zc::cli::commands()) {
+        if (name != c.name)
+            continue;
+        try {
+            return c.run(argc - 1, argv + 1);
+        } catch (const zc::UsageError &e) {
+            std::fprintf(stderr, "zoomcal %s: %s (see zoomcal %s --help)\n", c.name, e.what(), c.name);
+            return 2;
+        } catch (const zc::InputError &e) {
+            std::fprintf(stderr, "zoomcal %s: %s\n", c.name, e.what());
+            return 1;
+        } catch (const std::exception &e) {
+            std::fprintf(stderr, "zoomcal %s: error: %s\n", c.name, e.what());
+            return 1;
+        }
+    }
+    std::fprintf(stderr, "zoomcal: unknown subcommand '%s'\n\n", name.c_str());
+    usage(stderr);
+    return 2;
+}
