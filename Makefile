@@ -67,7 +67,8 @@ CMOCKA_CFLAGS = $(call PC,cmocka)
 CMOCKA_LIBS = $(call PL,cmocka)
 HOST_PKGS := eigen3 opencv4
 HOST_CFLAGS = $(call PC,$(HOST_PKGS))
-HOST_LIBS = $(call PL,opencv4)
+# The OpenCV modules zoomcal uses (Debian's libopencv-dev provides them and opencv4.pc).
+HOST_LIBS = -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
 FW_PKGS := libgpiod libv4l2
 FW_CFLAGS = $(call PC,$(FW_PKGS))
 FW_LIBS = $(call PL,$(FW_PKGS)) -lutil
@@ -126,9 +127,10 @@ deps:
 	@scripts/deps.sh $(DEPS_PACKAGES)
 
 # ---------------------------------------------------------------- compile rules
+# -O3: the batch loops of model.c run ~2x faster when vectorized (bench/bench_model.cpp).
 $(BUILD)/obj/lib/%.o: lib/%.c $(MAKEFILE_LIST) | $(DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) -fPIC $(LIB_INC) -Ilib/src -c $< -o $@
+	$(CC) $(CFLAGS) -O3 -fPIC $(LIB_INC) -Ilib/src -c $< -o $@
 
 $(BUILD)/obj/firmware_tools/core/%.o: firmware_tools/core/%.c | $(DEPS)
 	@mkdir -p $(@D)
@@ -228,6 +230,11 @@ bench: $(BENCH_BINS) $(BENCH_EXTRA) | $(DEPS)
 	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; ZC_SOURCE_DIR=$(CURDIR) $$b; done
 
 # ---------------------------------------------------------------- demo
+$(BUILD)/demo/%: demo/%.c $(LIB_A) | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) -o $@ $< $(LIB_A) -lm
+
+DEMO_DEPS += $(BUILD)/demo/model_demo
 demo: all $(DEMO_DEPS) | $(DEPS)
 	@BUILD=$(BUILD) scripts/demo.sh
 

@@ -76,28 +76,53 @@ int zc_rotation_angles(const zc_real R[9], zc_real *alpha, zc_real *beta, zc_rea
     return ZC_OK;
 }
 
-/* Eq. 6-7 and the Jacobian with respect to the observed point; inputs already validated. */
-static void distortion_of(const zc_intrinsics *in, zc_real x, zc_real y, zc_real d[2],
-                          zc_real J[4])
+/* Distortion coefficients prepared once per call: no division in the per-point work. */
+typedef struct dist_coefs {
+    zc_real x0, y0, a1, a2, a3, asum, inv_r02, p1, p2, p3;
+} dist_coefs;
+
+static void prepare(const zc_intrinsics *in, dist_coefs *c)
+{
+    c->x0 = in->x0;
+    c->y0 = in->y0;
+    c->a1 = in->a1;
+    c->a2 = in->a2;
+    c->a3 = in->a3;
+    c->asum = in->a1 + in->a2 + in->a3;
+    c->inv_r02 = 1 / (in->r0 * in->r0);
+    c->p1 = in->p1;
+    c->p2 = in->p2;
+    c->p3 = in->p3;
+}
+
+/*
+ * Eq. 6-7 and, if J is not NULL, the Jacobian with respect to the observed point; inputs
+ * already validated. Written so the compiler shares the common terms:
+ *   d = x~ B(q) + t P,  B = a1 (q-1) + a2 (q^2-1) + a3 (q^3-1),  t = 1 + p3 r^2,
+ *   J = B I + (2 B'(q) / r0^2) x~ x~' + t dP + 2 p3 P x~'.
+ */
+static inline void distortion_of(const dist_coefs *in, zc_real x, zc_real y, zc_real d[2],
+                                 zc_real J[4])
 {
     const zc_real xt = x - in->x0, yt = y - in->y0;
-    const zc_real r2 = xt * xt + yt * yt;
-    const zc_real inv_r02 = 1 / (in->r0 * in->r0);
-    const zc_real q = r2 * inv_r02;
-    const zc_real bracket = in->a1 * (q - 1) + in->a2 * (q * q - 1) + in->a3 * (q * q * q - 1);
+    const zc_real xx = xt * xt, yy = yt * yt, xy = xt * yt;
+    const zc_real r2 = xx + yy;
+    const zc_real q = r2 * in->inv_r02;
+    const zc_real bracket = q * (in->a1 + q * (in->a2 + q * in->a3)) - in->asum;
     const zc_real t = 1 + in->p3 * r2;
-    const zc_real px = in->p1 * (r2 + 2 * xt * xt) + 2 * in->p2 * xt * yt;
-    const zc_real py = in->p2 * (r2 + 2 * yt * yt) + 2 * in->p1 * xt * yt;
+    const zc_real px = in->p1 * (r2 + 2 * xx) + 2 * in->p2 * xy;
+    const zc_real py = in->p2 * (r2 + 2 * yy) + 2 * in->p1 * xy;
     d[0] = xt * bracket + px * t;
     d[1] = yt * bracket + py * t;
     if (J != NULL) {
-        /* d(bracket)/dxt = (a1 + 2 a2 q + 3 a3 q^2) * 2 xt / r0^2 */
-        const zc_real db = (in->a1 + 2 * in->a2 * q + 3 * in->a3 * q * q) * 2 * inv_r02;
-        const zc_real dt = 2 * in->p3; /* dt/dxt = dt * xt */
-        J[0] = bracket + xt * db * xt + (6 * in->p1 * xt + 2 * in->p2 * yt) * t + px * dt * xt;
-        J[1] = xt * db * yt + (2 * in->p1 * yt + 2 * in->p2 * xt) * t + px * dt * yt;
-        J[2] = yt * db * xt + (2 * in->p2 * xt + 2 * in->p1 * yt) * t + py * dt * xt;
-        J[3] = bracket + yt * db * yt + (6 * in->p2 * yt + 2 * in->p1 * xt) * t + py * dt * yt;
+        const zc_real g = (in->a1 + q * (2 * in->a2 + 3 * in->a3 * q)) * 2 * in->inv_r02;
+        const zc_real h = 2 * in->p3;
+        const zc_real s = 2 * (in->p1 * yt + in->p2 * xt) * t; /* t times dP's off-diagonal */
+        const zc_real hx = h * px, hy = h * py, gxy = g * xy;
+        J[0] = bracket + g * xx + (6 * in->p1 * xt + 2 * in->p2 * yt) * t + hx * xt;
+        J[1] = gxy + s + hx * yt;
+        J[2] = gxy + s + hy * xt;
+        J[3] = bracket + g * yy + (6 * in->p2 * yt + 2 * in->p1 * xt) * t + hy * yt;
     }
 }
 
@@ -105,9 +130,11 @@ int zc_distortion(const zc_intrinsics *in, zc_real x, zc_real y, zc_real d[2], z
 {
     zc_real dd[2], jj[4];
     int i;
+    dist_coefs c;
     if (d == NULL || zc_intrinsics_check(in) != ZC_OK || !ZC_FINITE(x) || !ZC_FINITE(y))
         return ZC_ERR_INVAL;
-    distortion_of(in, x, y, dd, jj);
+    prepare(in, &c);
+    distortion_of(&c, x, y, dd, jj);
     if (!ZC_FINITE(dd[0]) || !ZC_FINITE(dd[1]))
         return ZC_ERR_INVAL;
     for (i = 0; i < 4; i++)
@@ -122,11 +149,10 @@ int zc_distortion(const zc_intrinsics *in, zc_real x, zc_real y, zc_real d[2], z
 }
 
 /* Closed-form undistortion of one point; intrinsics already validated. */
-static int undistort_one(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *xu, zc_real *yu)
+static inline int undistort_one(const dist_coefs *in, zc_real x, zc_real y, zc_real *xu, zc_real *yu)
 {
     zc_real d[2], u, v;
-    if (!ZC_FINITE(x) || !ZC_FINITE(y))
-        return ZC_ERR_INVAL;
+    /* A non-finite input always gives a non-finite result, so one check covers both. */
     distortion_of(in, x, y, d, NULL);
     u = x - d[0];
     v = y - d[1];
@@ -139,18 +165,23 @@ static int undistort_one(const zc_intrinsics *in, zc_real x, zc_real y, zc_real 
 
 int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *xu, zc_real *yu)
 {
+    dist_coefs c;
     if (xu == NULL || yu == NULL || zc_intrinsics_check(in) != ZC_OK)
         return ZC_ERR_INVAL;
-    return undistort_one(in, x, y, xu, yu);
+    prepare(in, &c);
+    return undistort_one(&c, x, y, xu, yu);
 }
 
 /*
- * Newton on F(x) = x - d(x) - xu, J_F = I - J_d. Started from the fixed-point guess
- * x = xu + d(xu), which is within a fraction of a pixel for usual lenses.
+ * Newton on F(x) = x - d(x) - xu, J_F = I - J_d, started at x = xu (so the first step is
+ * the first-order inverse xu + (I - J_d)^-1 d(xu)). A step s_k of Newton in its quadratic
+ * regime leaves an error of about C s_k^2 with C ~ s_k / s_(k-1)^2; the iteration stops when
+ * that predicted error, or the step itself, is below the tolerance. Every iteration checks
+ * det(J_F) > 0: where it is not, the observed image folds over and there is no inverse.
  */
-static int distort_one(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *xo, zc_real *yo)
+static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo, zc_real *yo)
 {
-    zc_real d[2], J[4], x, y, tol;
+    zc_real d[2], J[4], x = xu, y = yu, tol, prev = 0;
     int it;
     if (!ZC_FINITE(xu) || !ZC_FINITE(yu))
         return ZC_ERR_INVAL;
@@ -161,13 +192,8 @@ static int distort_one(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real 
 #else
     tol *= 1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 65536;
 #endif
-    distortion_of(in, xu, yu, d, NULL);
-    x = xu + d[0];
-    y = yu + d[1];
     for (it = 0; it < ZC_DISTORT_MAX_ITER; it++) {
-        zc_real fx, fy, a, b, c, e, det;
-        if (!ZC_FINITE(x) || !ZC_FINITE(y))
-            return ZC_ERR_NOCONV;
+        zc_real fx, fy, a, b, c, e, det, sx, sy, s;
         distortion_of(in, x, y, d, J);
         fx = x - d[0] - xu;
         fy = y - d[1] - yu;
@@ -178,22 +204,99 @@ static int distort_one(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real 
         det = a * e - b * c;
         if (!ZC_FINITE(fx) || !ZC_FINITE(fy) || !ZC_FINITE(det) || !(det > 0))
             return ZC_ERR_NOCONV; /* folded or diverged: not invertible here */
-        if (ZC_FABS(fx) <= tol && ZC_FABS(fy) <= tol) {
+        det = 1 / det;
+        sx = (e * fx - b * fy) * det;
+        sy = (a * fy - c * fx) * det;
+        x -= sx;
+        y -= sy;
+        s = ZC_FABS(sx) > ZC_FABS(sy) ? ZC_FABS(sx) : ZC_FABS(sy);
+        if (!ZC_FINITE(x) || !ZC_FINITE(y))
+            return ZC_ERR_NOCONV;
+        if (s <= tol || (it > 0 && s < ZC_C(0.25) * prev && s * s * s <= ZC_C(0.1) * tol * prev * prev)) {
             *xo = x;
             *yo = y;
             return ZC_OK;
         }
-        x -= (e * fx - b * fy) / det;
-        y -= (a * fy - c * fx) / det;
+        prev = s;
     }
     return ZC_ERR_NOCONV;
 }
 
+/*
+ * Batches invert ZC_BLOCK points in lockstep: from the fixed-point start, ZC_BLOCK_ITER
+ * Newton steps on independent
+ * points keep the FPU busy where one point's iteration would wait on its own results. Each
+ * point is then accepted by the same tests as distort_one (det(J_F) > 0 at every step, last
+ * step or its predicted error below the tolerance); any point not accepted is redone by
+ * distort_one, which iterates further or reports the error.
+ */
+#define ZC_BLOCK 4
+#define ZC_BLOCK_ITER 2
+
+static int finite_block(const zc_real *uv);
+
+static int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
+{
+    zc_real x[ZC_BLOCK], y[ZC_BLOCK], s[ZC_BLOCK], prev[ZC_BLOCK], mindet[ZC_BLOCK];
+    int k, it, ok = 1;
+    for (k = 0; k < ZC_BLOCK; k++) {
+        zc_real d[2];
+        /* Fixed-point start x = xu + d(xu): within |J_d| |d| of the solution. */
+        distortion_of(in, uv[2 * k], uv[2 * k + 1], d, NULL);
+        x[k] = uv[2 * k] + d[0];
+        y[k] = uv[2 * k + 1] + d[1];
+        mindet[k] = 1;
+        s[k] = prev[k] = 0;
+    }
+    for (it = 0; it < ZC_BLOCK_ITER; it++) {
+        for (k = 0; k < ZC_BLOCK; k++) {
+            zc_real d[2], J[4], fx, fy, a, e, det, inv, sx, sy;
+            distortion_of(in, x[k], y[k], d, J);
+            fx = x[k] - d[0] - uv[2 * k];
+            fy = y[k] - d[1] - uv[2 * k + 1];
+            a = 1 - J[0];
+            e = 1 - J[3];
+            det = a * e - J[1] * J[2];
+            inv = 1 / det;
+            sx = (e * fx + J[1] * fy) * inv;
+            sy = (a * fy + J[2] * fx) * inv;
+            x[k] -= sx;
+            y[k] -= sy;
+            mindet[k] = det < mindet[k] ? det : mindet[k];
+            prev[k] = s[k];
+            s[k] = ZC_FABS(sx) > ZC_FABS(sy) ? ZC_FABS(sx) : ZC_FABS(sy);
+        }
+    }
+    for (k = 0; k < ZC_BLOCK; k++) {
+        zc_real tol = ZC_DISTORT_TOL_PX;
+#ifdef ZC_REAL_FLOAT
+        tol *= 1 + (ZC_FABS(uv[2 * k]) + ZC_FABS(uv[2 * k + 1])) / 1024;
+#else
+        tol *= 1 + (ZC_FABS(uv[2 * k]) + ZC_FABS(uv[2 * k + 1])) / 65536;
+#endif
+        if (!(mindet[k] > 0) || !ZC_FINITE(x[k]) || !ZC_FINITE(y[k]) ||
+            !(s[k] <= tol || (s[k] < ZC_C(0.25) * prev[k] &&
+                              s[k] * s[k] * s[k] <= ZC_C(0.1) * tol * prev[k] * prev[k]))) {
+            ok = 0;
+            break;
+        }
+    }
+    if (ok) {
+        for (k = 0; k < ZC_BLOCK; k++) {
+            out[2 * k] = x[k];
+            out[2 * k + 1] = y[k];
+        }
+    }
+    return ok;
+}
+
 int zc_distort_point(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y)
 {
+    dist_coefs c;
     if (x == NULL || y == NULL || zc_intrinsics_check(in) != ZC_OK)
         return ZC_ERR_INVAL;
-    return distort_one(in, xu, yu, x, y);
+    prepare(in, &c);
+    return distort_one(&c, xu, yu, x, y);
 }
 
 static int camera_of(const zc_real R[9], const zc_pose *pose, const zc_real X[3], zc_real N[3])
@@ -229,19 +332,43 @@ int zc_world_to_camera(const zc_pose *pose, const zc_real X[3], zc_real N[3])
 static int ideal_of(const zc_intrinsics *in, const zc_real R[9], const zc_pose *pose,
                     const zc_real X[3], zc_real *xu, zc_real *yu)
 {
-    zc_real N[3], u, v;
+    zc_real N[3], u, v, inv;
     int st = camera_of(R, pose, X, N);
     if (st != ZC_OK)
         return st;
     if (!(N[2] < 0))
         return ZC_ERR_BEHIND;
-    u = in->x0 - in->fx * N[0] / N[2];
-    v = in->y0 - in->fy * N[1] / N[2];
+    inv = 1 / N[2];
+    u = in->x0 - in->fx * N[0] * inv;
+    v = in->y0 - in->fy * N[1] * inv;
     if (!ZC_FINITE(u) || !ZC_FINITE(v))
         return ZC_ERR_BEHIND; /* so close to the camera plane that the image is at infinity */
     *xu = u;
     *yu = v;
     return ZC_OK;
+}
+
+/*
+ * Ideal pixels of ZC_BLOCK points at once, branch-free so the loop vectorizes. Returns 1 when
+ * every point is finite and in front of the camera; otherwise 0, and the caller takes the
+ * per-point path that says which error applies.
+ */
+static int ideal_block(const zc_intrinsics *in, const zc_real R[9], const zc_pose *pose,
+                       const zc_real *X, zc_real *uv)
+{
+    int k, ok = 1;
+    for (k = 0; k < ZC_BLOCK; k++) {
+        const zc_real dx = X[3 * k] - pose->tx, dy = X[3 * k + 1] - pose->ty,
+                      dz = X[3 * k + 2] - pose->tz;
+        const zc_real n0 = R[0] * dx + R[1] * dy + R[2] * dz;
+        const zc_real n1 = R[3] * dx + R[4] * dy + R[5] * dz;
+        const zc_real n2 = R[6] * dx + R[7] * dy + R[8] * dz;
+        const zc_real inv = 1 / n2;
+        uv[2 * k] = in->x0 - in->fx * n0 * inv;
+        uv[2 * k + 1] = in->y0 - in->fy * n1 * inv;
+        ok &= (n2 < 0);
+    }
+    return ok && finite_block(uv);
 }
 
 static int check_projection_args(const zc_intrinsics *in, const zc_pose *pose, const void *X,
@@ -265,39 +392,77 @@ int zc_project_ideal(const zc_intrinsics *in, const zc_pose *pose, const zc_real
     return ideal_of(in, R, pose, X, xu, yu);
 }
 
-static int project_one(const zc_intrinsics *in, const zc_real R[9], const zc_pose *pose,
-                       const zc_real X[3], zc_real *x, zc_real *y)
+static int project_one(const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                       const zc_pose *pose, const zc_real X[3], zc_real *x, zc_real *y)
 {
     zc_real u, v;
     int st = ideal_of(in, R, pose, X, &u, &v);
     if (st != ZC_OK)
         return st;
-    return distort_one(in, u, v, x, y);
+    return distort_one(c, u, v, x, y);
 }
 
 int zc_project(const zc_intrinsics *in, const zc_pose *pose, const zc_real X[3], zc_real *x,
                zc_real *y)
 {
     zc_real R[9];
+    dist_coefs c;
     int st = check_projection_args(in, pose, X, x, y);
     if (st != ZC_OK)
         return st;
     rotation_of(pose, R);
-    return project_one(in, R, pose, X, x, y);
+    prepare(in, &c);
+    return project_one(in, &c, R, pose, X, x, y);
 }
 
-typedef int (*point_map_fn)(const zc_intrinsics *, zc_real, zc_real, zc_real *, zc_real *);
-
-/* Shared loop of the 2-D batch forms. */
-static int map_points(point_map_fn fn, const zc_intrinsics *in, const zc_real *xy,
-                      zc_real *xy_out, size_t n, size_t *bad_index)
+static int finite_block(const zc_real *uv)
 {
+    int k;
+    for (k = 0; k < 2 * ZC_BLOCK; k++)
+        if (!ZC_FINITE(uv[k]))
+            return 0;
+    return 1;
+}
+
+/* Closed-form undistortion of ZC_BLOCK points, branch-free so it vectorizes; 0 if any
+ * result is not finite (the caller then takes the per-point path and reports it). */
+static int undistort_block(const dist_coefs *in, const zc_real *xy, zc_real *out)
+{
+    zc_real uv[2 * ZC_BLOCK];
+    int k;
+    for (k = 0; k < ZC_BLOCK; k++) {
+        zc_real d[2];
+        distortion_of(in, xy[2 * k], xy[2 * k + 1], d, NULL);
+        uv[2 * k] = xy[2 * k] - d[0];
+        uv[2 * k + 1] = xy[2 * k + 1] - d[1];
+    }
+    if (!finite_block(uv))
+        return 0;
+    for (k = 0; k < 2 * ZC_BLOCK; k++)
+        out[k] = uv[k];
+    return 1;
+}
+
+/* Shared loop of the 2-D batch forms; `inverse` selects distortion over undistortion. */
+static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out,
+                      size_t n, size_t *bad_index)
+{
+    dist_coefs c;
     size_t i;
     if ((n > 0 && (xy == NULL || xy_out == NULL)) || zc_intrinsics_check(in) != ZC_OK)
         return ZC_ERR_INVAL;
+    prepare(in, &c);
     for (i = 0; i < n; i++) {
         zc_real u, v;
-        int st = fn(in, xy[2 * i], xy[2 * i + 1], &u, &v);
+        int st;
+        if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK &&
+            (inverse ? finite_block(xy + 2 * i) && distort_block(&c, xy + 2 * i, xy_out + 2 * i)
+                     : undistort_block(&c, xy + 2 * i, xy_out + 2 * i))) {
+            i += ZC_BLOCK - 1;
+            continue;
+        }
+        st = inverse ? distort_one(&c, xy[2 * i], xy[2 * i + 1], &u, &v)
+                         : undistort_one(&c, xy[2 * i], xy[2 * i + 1], &u, &v);
         if (st != ZC_OK) {
             if (bad_index != NULL)
                 *bad_index = i;
@@ -312,28 +477,37 @@ static int map_points(point_map_fn fn, const zc_intrinsics *in, const zc_real *x
 int zc_undistort_points(const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out, size_t n,
                         size_t *bad_index)
 {
-    return map_points(undistort_one, in, xy, xy_out, n, bad_index);
+    return map_points(0, in, xy, xy_out, n, bad_index);
 }
 
 int zc_distort_points(const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out, size_t n,
                       size_t *bad_index)
 {
-    return map_points(distort_one, in, xy, xy_out, n, bad_index);
+    return map_points(1, in, xy, xy_out, n, bad_index);
 }
 
 int zc_project_points(const zc_intrinsics *in, const zc_pose *pose, const zc_real *XYZ,
                       zc_real *xy_out, size_t n, size_t *bad_index)
 {
     zc_real R[9];
+    dist_coefs c;
     size_t i;
     if (pose == NULL || (n > 0 && (XYZ == NULL || xy_out == NULL)))
         return ZC_ERR_INVAL;
     if (zc_intrinsics_check(in) != ZC_OK || !pose_finite(pose))
         return ZC_ERR_INVAL;
     rotation_of(pose, R);
+    prepare(in, &c);
     for (i = 0; i < n; i++) {
-        zc_real u, v;
-        int st = project_one(in, R, pose, XYZ + 3 * i, &u, &v);
+        zc_real u, v, uv[2 * ZC_BLOCK];
+        int st;
+        if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK) {
+            if (ideal_block(in, R, pose, XYZ + 3 * i, uv) && distort_block(&c, uv, xy_out + 2 * i)) {
+                i += ZC_BLOCK - 1;
+                continue;
+            }
+        }
+        st = project_one(in, &c, R, pose, XYZ + 3 * i, &u, &v);
         if (st != ZC_OK) {
             if (bad_index != NULL)
                 *bad_index = i;
