@@ -1,0 +1,2 @@
+# firmware_tools: the test suite that runs the built tools (missing-device errors) needs them.
+TEST_EXTRA += $(FW_TOOLS)
