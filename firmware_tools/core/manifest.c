@@ -72,6 +72,8 @@ static const char *timestamp_fault(zcfw_field f, int64_t *sec, uint32_t *usec)
         }
     if (whole.len == 0 || whole.s[0] == '-' || zcfw_parse_int64(whole, &s) != ZCFW_OK)
         return "timestamp is not non-negative seconds[.micro] since the epoch";
+    if (s > ZCFW_MANIFEST_T_MAX)
+        return "timestamp beyond 999999999999 s (year 33658)";
     for (i = 0; i < 6; i++) {
         char c = i < frac.len ? frac.s[i] : '0';
         if (c < '0' || c > '9')
@@ -149,7 +151,7 @@ int zcfw_manifest_format(const zcfw_manifest_row *row, char *out, size_t cap, si
         return ZCFW_ERR_INVAL;
     }
     if (row->frames < 1 || row->frames > 4096 || row->t_sec < 0 ||
-        row->t_sec > 999999999999LL || row->t_usec > 999999u) {
+        row->t_sec > ZCFW_MANIFEST_T_MAX || row->t_usec > 999999u) {
         set_error(err, row->frames < 1 || row->frames > 4096 ? ZCFW_MF_FRAMES
                                                               : ZCFW_MF_TIMESTAMP,
                   "out of range");

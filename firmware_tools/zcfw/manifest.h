@@ -10,7 +10,8 @@
  * zoom/focus/iris  motor position at capture time (units as chosen by the capture's
  *            --units: counts, steps or normalized [0, 1]); empty = not measured
  * frames     number of frames averaged, 1..4096
- * timestamp  capture time, seconds since 1970-01-01 UTC with up to 6 decimals
+ * timestamp  capture time, seconds since 1970-01-01 UTC with up to 6 decimals,
+ *            at most ZCFW_MANIFEST_T_MAX
  * Numbers use the forms of zcfw/text.h (no exponent). Lines end in "\n" ("\r\n" read too).
  */
 #ifndef ZCFW_MANIFEST_H
@@ -27,6 +28,7 @@ extern "C" {
 #define ZCFW_MANIFEST_HEADER "file,zoom,focus,iris,frames,timestamp"
 #define ZCFW_MANIFEST_FILE_MAX 256 /* file name bytes including the NUL */
 #define ZCFW_MANIFEST_LINE_MAX 400 /* longest formatted row, newline and NUL included */
+#define ZCFW_MANIFEST_T_MAX 999999999999LL /* largest timestamp, whole seconds */
 
 enum zcfw_manifest_field {
     ZCFW_MF_FILE = 0, ZCFW_MF_ZOOM, ZCFW_MF_FOCUS, ZCFW_MF_IRIS, ZCFW_MF_FRAMES,
