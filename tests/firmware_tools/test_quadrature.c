@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <cmocka.h>
+#include "zcfw/edges.h"
 #include "zcfw/quadrature.h"
 
 /* Ground truth independent of the decoder's table: the Gray phase of a line state
@@ -230,6 +231,53 @@ static void axis_config_is_validated_and_steps_scale(void **s)
     assert_true(st == -4.5);
 }
 
+static void per_line_batches_merge_into_time_order(void **s)
+{
+    (void)s;
+    /* Axis 0 moves forward 40 counts, axis 1 backward 12, edges 1 us apart; the events
+     * arrive grouped by line (all of axis 0's A, then its B, ...) as a batch read of the
+     * separate kernel queues delivers them. An index pulse on axis 1 at count -6. */
+    zcfw_edge e[64];
+    size_t n = 0;
+    zcfw_quad q[2];
+    zcfw_quad_init(&q[0], 0);
+    zcfw_quad_init(&q[1], 0);
+    zcfw_quad_arm_index(&q[1]);
+    for (unsigned line = 0; line < 2; line++)
+        for (int axis = 0; axis < 2; axis++) {
+            int steps = axis == 0 ? 40 : 12;
+            for (int p = 1; p <= steps; p++) {
+                int64_t pos = axis == 0 ? p : -p;
+                unsigned prev = state_at(axis == 0 ? p - 1 : -(p - 1)), now = state_at(pos);
+                unsigned bit = line == 0 ? 2u : 1u;
+                if ((prev ^ now) & bit) {
+                    zcfw_edge x = {(uint64_t)p * 1000u + (unsigned)axis, (uint8_t)axis,
+                                   (uint8_t)line, (uint8_t)((now & bit) != 0)};
+                    e[n++] = x;
+                }
+            }
+        }
+    zcfw_edge idx = {6000u + 1u + 500u, 1, ZCFW_EDGE_INDEX, 1}; /* after axis 1's 6th edge */
+    e[n++] = idx;
+    assert_int_equal(n, 40 + 12 + 1);
+    /* applied unsorted, the decoder sees A's edges without B's: everything is wrong */
+    zcfw_quad bad[2];
+    zcfw_quad_init(&bad[0], 0);
+    zcfw_quad_init(&bad[1], 0);
+    zcfw_edges_apply(e, n, bad, 2);
+    assert_true(bad[0].count != 40);
+    zcfw_edges_sort(e, n);
+    for (size_t i = 1; i < n; i++)
+        assert_true(e[i - 1].t_ns <= e[i].t_ns);
+    assert_int_equal(zcfw_edges_apply(e, n, q, 2), 0);
+    assert_int_equal(q[0].count, 40);
+    assert_int_equal(q[1].count, -6); /* homed at -6, then 6 more backward */
+    assert_int_equal(q[1].homed, 1);
+    zcfw_edge wrong = {0, 2, ZCFW_EDGE_A, 1};
+    assert_int_equal(zcfw_edges_apply(&wrong, 1, q, 2), ZCFW_ERR_INVAL);
+    assert_int_equal(q[0].count, 40);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -243,6 +291,7 @@ int main(void)
         cmocka_unit_test(index_edge_homes_only_when_armed),
         cmocka_unit_test(homing_run_sets_end_stops_and_normalizes),
         cmocka_unit_test(axis_config_is_validated_and_steps_scale),
+        cmocka_unit_test(per_line_batches_merge_into_time_order),
     };
     return cmocka_run_group_tests_name("firmware_tools/quadrature", tests, NULL, NULL);
 }
