@@ -17,7 +17,9 @@ const char *zc_status_str(int status)
     case ZC_ERR_VALUE: return "table: non-finite value";
     case ZC_ERR_CRC: return "table: CRC-32 mismatch";
     case ZC_ERR_ALIGN: return "table: buffer misaligned";
-    case ZC_ERR_CHANNEL: return "table: no such channel";
+    case ZC_ERR_CHANNEL: return "table: no such channel, or a bad channel descriptor";
+    case ZC_ERR_BYTEORDER: return "table: byte order differs from this machine's";
+    case ZC_ERR_NOSIGMA: return "table: no sigma stored for this channel";
     case ZC_WARN_CLAMPED: return "warning: outside the calibrated range, clamped to the edge";
     default: return status < 0 ? "unknown error" : "unknown warning";
     }

@@ -28,7 +28,9 @@ typedef enum zc_status {
     ZC_ERR_VALUE = -15,     /* table: a stored value is not finite */
     ZC_ERR_CRC = -16,       /* table: CRC-32 mismatch */
     ZC_ERR_ALIGN = -17,     /* table: buffer not aligned for in-place reading */
-    ZC_ERR_CHANNEL = -18,   /* table: no such channel */
+    ZC_ERR_CHANNEL = -18,   /* table: no such channel, or a bad channel descriptor */
+    ZC_ERR_BYTEORDER = -19, /* table: stored in a byte order this machine does not read */
+    ZC_ERR_NOSIGMA = -20,   /* table: the channel has no node sigmas */
 
     /* Warnings (positive). */
     ZC_WARN_CLAMPED = 1     /* input outside the calibrated range, clamped to the edge */
