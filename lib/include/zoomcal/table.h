@@ -114,20 +114,23 @@ typedef struct zc_table {
  * total size are ignored. Checks, in this order, each with its own error:
  *   ZC_ERR_INVAL      t or buf NULL
  *   ZC_ERR_ALIGN      buf not 8-byte aligned
- *   ZC_ERR_TRUNCATED  len smaller than the header, or than the header's total size
+ *   ZC_ERR_TRUNCATED  len smaller than the fixed header
  *   ZC_ERR_MAGIC      first 8 bytes are not ZC_TABLE_MAGIC
  *   ZC_ERR_VERSION    version is not ZC_TABLE_VERSION
  *   ZC_ERR_BYTEORDER  the byte-order check double does not read as 1.5 on this machine
- *   ZC_ERR_SIZE       axis or channel counts zero or too large, reserved fields not zero,
- *                     section sizes overflowing size_t, or total size not equal to the sum
- *                     of the sections (all computed without integer overflow)
+ *   ZC_ERR_SIZE       axis or channel counts zero or too large, more sigma slots than
+ *                     channels, provenance size not a positive multiple of 8, reserved or
+ *                     padding fields not zero, or the header's total size not equal to the
+ *                     sum of the sections (all computed without integer overflow)
+ *   ZC_ERR_TRUNCATED  len smaller than the header's total size
  *   ZC_ERR_CRC        CRC-32 of the image does not match its stored CRC
- *   ZC_ERR_AXIS       an axis value not finite or the axis not strictly increasing
+ *   ZC_ERR_AXIS       an axis value or step not finite, or the axis not strictly increasing
+ *                     (in the float build: also after conversion to float)
  *   ZC_ERR_VALUE      r0 <= 0, image size negative, a node value, derivative or sigma not
  *                     finite (or beyond float range in the float build), a sigma < 0,
- *                     provenance not NUL-terminated within its length
- *   ZC_ERR_CHANNEL    a channel name empty, not NUL-padded, not [A-Za-z0-9_], duplicated;
- *                     an unknown space; sigma slots not 0, 1, ... in channel order
+ *                     provenance not NUL-terminated and zero-padded within its section
+ *   ZC_ERR_CHANNEL    a channel name empty, too long, not NUL-padded, not [A-Za-z0-9_] or
+ *                     duplicated; an unknown space; sigma slots not 0, 1, ... in channel order
  * On error `t` is not written.
  */
 int zc_table_open(zc_table *t, const void *buf, size_t len);
@@ -174,7 +177,8 @@ int zc_table_lookup_fields(const zc_table *t, unsigned *mask);
 /*
  * Standard deviation of a channel at a motor setting, by bilinear interpolation of the node
  * sigmas (in the channel's units, not its interpolation space). Clamping and errors as
- * zc_table_eval; ZC_ERR_NOSIGMA when the table stores no sigma for that channel.
+ * zc_table_eval (ZC_ERR_VALUE if the result is not finite); ZC_ERR_NOSIGMA when the table
+ * stores no sigma for that channel.
  */
 int zc_table_sigma(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *sigma);
 
@@ -205,6 +209,39 @@ int zc_table_axes(const zc_table *t, const double **zoom, size_t *n_zoom, const 
  * `len` may be NULL. ZC_ERR_INVAL for t or text NULL.
  */
 int zc_table_provenance(const zc_table *t, const char **text, size_t *len);
+
+/* Description of one channel for zc_table_encode. */
+typedef struct zc_table_channel_spec {
+    const char *name;      /* 1..15 characters of [A-Za-z0-9_], unique in the table */
+    zc_table_space space;  /* the space `nodes` is in */
+    const double *nodes;   /* n_zoom * n_focus * ZC_TABLE_NODE_WORDS doubles, layout
+                              [zoom][focus][g, dg/dzoom, dg/dfocus, d2g/dzoom dfocus] */
+    const double *sigma;   /* n_zoom * n_focus node sigmas [zoom][focus] (channel units, >= 0),
+                              or NULL for none */
+} zc_table_channel_spec;
+
+/* Everything a table image holds, for zc_table_encode. */
+typedef struct zc_table_spec {
+    uint32_t n_zoom, n_focus;        /* >= 1 */
+    const double *zoom, *focus;      /* axes, strictly increasing, motor units */
+    uint32_t n_channels;             /* 1 .. ZC_TABLE_MAX_CHANNELS */
+    const zc_table_channel_spec *channels;
+    double image_width, image_height; /* pixels, >= 0 (0: unknown) */
+    double r0;                       /* pixels, > 0 */
+    const char *provenance;          /* NUL-terminated text, or NULL for none */
+} zc_table_spec;
+
+/*
+ * Serialize a table image (tables/FORMAT.md, little-endian on any host) into the caller's
+ * buffer `buf` of `cap` bytes, which must be ZC_TABLE_ALIGN-aligned, and set *size to the
+ * image's length. With buf == NULL only *size is computed (cap ignored). The written image is
+ * validated with zc_table_open before returning, so an encoded table always opens; any
+ * ZC_ERR_* of zc_table_open reports what is wrong with the spec. ZC_ERR_INVAL for NULL spec,
+ * size, axes, channels, names or nodes; ZC_ERR_SIZE for counts out of range or an image that
+ * would exceed 4 GiB; ZC_ERR_CHANNEL for a name that does not fit; ZC_ERR_NOSPACE when cap is
+ * smaller than the image (*size is then still set).
+ */
+int zc_table_encode(const zc_table_spec *spec, void *buf, size_t cap, size_t *size);
 
 /*
  * CRC-32 (IEEE 802.3 / zlib polynomial 0xEDB88320, reflected, initial and final XOR
