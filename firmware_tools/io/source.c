@@ -198,7 +198,7 @@ int zcfw_source_convert(const zcfw_source *s, int axis, int64_t raw, double *val
     return ZCFW_OK;
 }
 
-static int64_t wall_us(void)
+int64_t zcfw_wall_us(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
@@ -233,7 +233,7 @@ int zcfw_source_read(zcfw_source *s, zcfw_positions *p)
     } else {
         return src_fail(s, ZCFW_ERR_INVAL, "position source not open");
     }
-    p->t_us = wall_us();
+    p->t_us = zcfw_wall_us();
     for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
         if (p->has[a] && (rc = zcfw_source_convert(s, a, p->raw[a], &p->value[a],
                                                    &p->clamped[a])) != ZCFW_OK) {

@@ -10,7 +10,9 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 static int fail(zcfw_v4l2 *v, int code, const char *fmt, ...)
 {
@@ -112,7 +114,7 @@ int zcfw_v4l2_open(zcfw_v4l2 *v, const char *path, zcfw_pixfmt fmt, uint32_t wid
                    uint32_t height)
 {
     struct v4l2_capability cap;
-    int rc;
+    int rc, fd;
     memset(v, 0, sizeof *v);
     v->fd = -1;
     snprintf(v->path, sizeof v->path, "%s", path);
@@ -120,25 +122,38 @@ int zcfw_v4l2_open(zcfw_v4l2 *v, const char *path, zcfw_pixfmt fmt, uint32_t wid
         width > 16384 || height > 16384)
         return fail(v, ZCFW_ERR_INVAL, "%s: bad capture format or size %ux%u", v->path, width,
                     height);
-    v->fd = v4l2_open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
-    if (v->fd < 0) {
+    fd = open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
         int e = errno;
-        v->fd = -1;
         return fail(v, e == ENOENT || e == ENODEV || e == ENXIO ? ZCFW_ERR_NODEV
                        : e == EACCES || e == EPERM               ? ZCFW_ERR_PERM
                        : e == EBUSY                              ? ZCFW_ERR_BUSY
                                                                  : ZCFW_ERR_IO,
                     "%s: cannot open video device (%s)", v->path, strerror(e));
     }
-    if (xioctl(v->fd, VIDIOC_QUERYCAP, &cap) != 0)
-        return fail(v, ZCFW_ERR_NODEV, "%s: not a V4L2 device (%s)", v->path, strerror(errno));
+    /* Check with the plain ioctl first: libv4l2 would print its own noise on a non-V4L2
+     * file. Then hand the descriptor to libv4l2, conversions off: GREY/YUYV must be the
+     * device's own format, not an emulation. */
+    if (ioctl(fd, VIDIOC_QUERYCAP, &cap) != 0) {
+        int e = errno;
+        close(fd);
+        return fail(v, ZCFW_ERR_NODEV, "%s: not a V4L2 device (%s)", v->path, strerror(e));
+    }
     {
         uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps
                                                                   : cap.capabilities;
-        if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING))
+        if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
+            close(fd);
             return fail(v, ZCFW_ERR_NODEV, "%s (%s): not a streaming video capture device",
                         v->path, (const char *)cap.card);
+        }
     }
+    if (v4l2_fd_open(fd, V4L2_DISABLE_CONVERSION) < 0) {
+        int e = errno;
+        close(fd);
+        return fail(v, ZCFW_ERR_IO, "%s: libv4l2 refused the device (%s)", v->path, strerror(e));
+    }
+    v->fd = fd;
     if ((rc = set_format(v, fmt, width, height)) != ZCFW_OK)
         return rc;
     return map_buffers(v);

@@ -89,6 +89,9 @@ int zcfw_source_wait(zcfw_source *s, int64_t deadline_ms);
 
 void zcfw_source_close(zcfw_source *s);
 
+/* Wall clock (CLOCK_REALTIME), microseconds since 1970-01-01 UTC. */
+int64_t zcfw_wall_us(void);
+
 /* Convert a raw value to the source's units (the one rule used for every source). */
 int zcfw_source_convert(const zcfw_source *s, int axis, int64_t raw, double *value,
                         uint8_t *clamped);

@@ -1,0 +1,157 @@
+/* Command-line plumbing of the zc-* tools; see zcfw/cli.h. */
+#include "zcfw/cli.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+volatile sig_atomic_t zcfw_cli_stop = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    zcfw_cli_stop = 1;
+}
+
+void zcfw_cli_catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+static const char *prog_name(const char *argv0)
+{
+    const char *s = strrchr(argv0, '/');
+    return s ? s + 1 : argv0;
+}
+
+void zcfw_cli_error(const char *prog, const char *msg)
+{
+    fprintf(stderr, "%s: %s\n", prog, msg);
+}
+
+static int usage_error(const char *prog, const char *usage, const char *msg)
+{
+    fprintf(stderr, "%s: %s\n%s", prog, msg, usage);
+    return ZCFW_EXIT_USAGE;
+}
+
+int zcfw_cli_parse(int argc, char **argv, int (*is_flag)(const char *name),
+                   zcfw_cli_option_fn fn, void *ctx, const char *usage)
+{
+    const char *prog = prog_name(argv[0]);
+    char msg[600], name[64];
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i], *value = NULL, *eq;
+        int rc;
+        if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
+            fputs(usage, stdout);
+            return 3;
+        }
+        if (strncmp(arg, "--", 2) != 0) {
+            snprintf(msg, sizeof msg, "unexpected argument \"%s\"", arg);
+            return usage_error(prog, usage, msg);
+        }
+        eq = strchr(arg, '=');
+        if ((eq ? (size_t)(eq - arg) : strlen(arg)) >= sizeof name) {
+            snprintf(msg, sizeof msg, "unknown option %.60s", arg);
+            return usage_error(prog, usage, msg);
+        }
+        snprintf(name, sizeof name, "%.*s", eq ? (int)(eq - arg) : (int)strlen(arg), arg);
+        if (eq != NULL) {
+            value = eq + 1;
+        } else if (!is_flag(name)) {
+            if (i + 1 >= argc) {
+                snprintf(msg, sizeof msg, "option %s needs a value", name);
+                return usage_error(prog, usage, msg);
+            }
+            value = argv[++i];
+        }
+        if (is_flag(name) && eq != NULL) {
+            snprintf(msg, sizeof msg, "option %s takes no value", name);
+            return usage_error(prog, usage, msg);
+        }
+        msg[0] = '\0';
+        rc = fn(ctx, name, value, msg, sizeof msg);
+        if (rc == 0) {
+            snprintf(msg, sizeof msg, "unknown option %s", name);
+            return usage_error(prog, usage, msg);
+        }
+        if (rc < 0)
+            return usage_error(prog, usage, msg);
+    }
+    return 0;
+}
+
+int zcfw_cli_unsigned(const char *s, unsigned lo, unsigned hi, unsigned *out)
+{
+    char *end;
+    unsigned long v;
+    if (s == NULL || *s < '0' || *s > '9')
+        return 0;
+    v = strtoul(s, &end, 10);
+    if (*end != '\0' || v < lo || v > hi)
+        return 0;
+    *out = (unsigned)v;
+    return 1;
+}
+
+int zcfw_cli_real(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    double v;
+    if (s == NULL || *s == '\0')
+        return 0;
+    v = strtod(s, &end);
+    if (*end != '\0' || !isfinite(v) || v < lo || v > hi)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+void zcfw_cli_print_positions(FILE *f, const zcfw_positions *p)
+{
+    int clamped = 0;
+    fprintf(f, "\"t\":%lld.%06lld", (long long)(p->t_us / 1000000), (long long)(p->t_us % 1000000));
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+        if (p->has[a]) {
+            fprintf(f, ",\"%s\":%.10g", zcfw_axis_name(a), p->value[a]);
+            clamped |= p->clamped[a];
+        }
+    fprintf(f, ",\"clamped\":%s", clamped ? "true" : "false");
+}
+
+int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsigned count,
+                         int (*emit)(void *ctx, const zcfw_positions *p), void *ctx)
+{
+    int64_t period_ms = (int64_t)(1000.0 / rate_hz + 0.5), next = zcfw_monotonic_ms();
+    unsigned emitted = 0;
+    if (period_ms < 1)
+        period_ms = 1;
+    while (!zcfw_cli_stop && (count == 0 || emitted < count)) {
+        zcfw_positions p;
+        int rc = zcfw_source_read(s, &p);
+        if (rc == ZCFW_OK) {
+            if (emit(ctx, &p) != 0)
+                return ZCFW_EXIT_ERROR;
+            fflush(stdout);
+            emitted++;
+        } else {
+            zcfw_cli_error(prog, s->err);
+            if (s->kind != 2 || rc == ZCFW_ERR_INVAL)
+                return ZCFW_EXIT_ERROR;
+        }
+        next += period_ms;
+        if (zcfw_monotonic_ms() > next)
+            next = zcfw_monotonic_ms(); /* fell behind (slow device): do not burst */
+        if ((count == 0 || emitted < count) && zcfw_source_wait(s, next) != ZCFW_OK) {
+            zcfw_cli_error(prog, s->err);
+            return ZCFW_EXIT_ERROR;
+        }
+    }
+    return ZCFW_EXIT_OK;
+}

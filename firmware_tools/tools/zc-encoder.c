@@ -1,0 +1,136 @@
+/*
+ * zc-encoder: motor positions from quadrature encoders on GPIO lines, as JSON lines.
+ *
+ *   zc-encoder --chip gpiochip0 --zoom 17,18 --focus 22,23 [--iris 5,6] [--rate 10]
+ *              [--axes axes.csv] [--units counts|steps|norm] [--home] [--count N]
+ *              [--home-run OUT.csv [--min-span 100]]
+ *
+ * One line per sample: {"t":SECONDS,"zoom":V,...,"clamped":B,"zoom_count":C,
+ * "zoom_illegal":I,"zoom_repeats":R,"zoom_homed":H,...}. --home zeroes an axis at its
+ * index pulse (third line offset). --home-run tracks each axis's travel while the motors
+ * are driven end to end and, on exit (Ctrl-C or --count), writes the end stops found as
+ * an axis config. Exit 1 for a missing chip, a busy line or no permission.
+ */
+#include <string.h>
+#include "zcfw/cli.h"
+#include "zcfw/files.h"
+
+static const char usage[] =
+    "usage: zc-encoder --chip CHIP --zoom A,B[,INDEX] [--focus A,B[,INDEX]] [--iris A,B[,INDEX]]\n"
+    "                  [--rate HZ] [--count N] [--axes FILE] [--units counts|steps|norm]\n"
+    "                  [--home] [--home-run OUT.csv] [--min-span COUNTS]\n";
+
+typedef struct opts {
+    zcfw_source_opts src;
+    double rate;
+    unsigned count, min_span;
+    const char *home_run;
+    zcfw_source *s;
+} opts;
+
+static int is_flag(const char *name)
+{
+    return zcfw_source_is_flag(name);
+}
+
+static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
+{
+    opts *o = ctx;
+    if (strcmp(name, "--rate") == 0) {
+        if (!zcfw_cli_real(value, 0.01, 1000, &o->rate))
+            return snprintf(err, cap, "--rate %s: expected 0.01 to 1000 Hz", value), -1;
+    } else if (strcmp(name, "--count") == 0) {
+        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
+            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
+    } else if (strcmp(name, "--min-span") == 0) {
+        if (!zcfw_cli_unsigned(value, 1, 1000000000, &o->min_span))
+            return snprintf(err, cap, "--min-span %s: expected counts >= 1", value), -1;
+    } else if (strcmp(name, "--home-run") == 0) {
+        o->home_run = value;
+    } else if (strcmp(name, "--port") == 0 || strcmp(name, "--lens") == 0) {
+        return snprintf(err, cap, "%s: zc-encoder reads encoders; use zc-lens for VISCA", name), -1;
+    } else {
+        return zcfw_source_option(&o->src, name, value, err, cap);
+    }
+    return 1;
+}
+
+static int emit(void *ctx, const zcfw_positions *p)
+{
+    const opts *o = ctx;
+    printf("{");
+    zcfw_cli_print_positions(stdout, p);
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+        if (p->has[a]) {
+            const zcfw_quad *q = &o->s->enc.quad[a];
+            const char *n = zcfw_axis_name(a);
+            printf(",\"%s_count\":%lld,\"%s_illegal\":%u,\"%s_repeats\":%u,\"%s_homed\":%s", n,
+                   (long long)q->count, n, q->illegal, n, q->repeats, n,
+                   q->homed ? "true" : "false");
+        }
+    printf("}\n");
+    return 0;
+}
+
+/* Write the end stops seen during the run; counts_per_step kept from --axes. */
+static int save_home_run(const opts *o, zcfw_source *s)
+{
+    char err[600];
+    uint8_t has[ZCFW_AXIS_COUNT] = {0};
+    zcfw_axis ax[ZCFW_AXIS_COUNT];
+    int ok = 1;
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
+        ax[a] = s->axis[a];
+        if (!o->src.axis[a].enabled)
+            continue;
+        if (zcfw_axis_from_run(&ax[a], &s->enc.quad[a], o->min_span) != ZCFW_OK) {
+            fprintf(stderr, "zc-encoder: %s travelled %lld counts (%lld..%lld), less than "
+                    "--min-span %u: not driven to both end stops\n", zcfw_axis_name(a),
+                    (long long)(s->enc.quad[a].max_seen - s->enc.quad[a].min_seen),
+                    (long long)s->enc.quad[a].min_seen, (long long)s->enc.quad[a].max_seen,
+                    o->min_span);
+            ok = 0;
+            continue;
+        }
+        has[a] = 1;
+    }
+    if (!ok)
+        return ZCFW_EXIT_ERROR;
+    if (zcfw_axes_save(o->home_run, ax, has, err, sizeof err) != ZCFW_OK) {
+        zcfw_cli_error("zc-encoder", err);
+        return ZCFW_EXIT_ERROR;
+    }
+    return ZCFW_EXIT_OK;
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    zcfw_source s;
+    int rc;
+    memset(&o, 0, sizeof o);
+    zcfw_source_opts_init(&o.src);
+    o.rate = 10;
+    o.min_span = 100;
+    rc = zcfw_cli_parse(argc, argv, is_flag, option, &o, usage);
+    if (rc != 0)
+        return rc == 3 ? ZCFW_EXIT_OK : rc;
+    if (o.src.chip == NULL) {
+        fprintf(stderr, "zc-encoder: --chip CHIP is required\n%s", usage);
+        return ZCFW_EXIT_USAGE;
+    }
+    rc = zcfw_source_open(&s, &o.src);
+    if (rc != ZCFW_OK) {
+        zcfw_cli_error("zc-encoder", s.err);
+        return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
+    }
+    o.s = &s;
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+        zcfw_quad_track_reset(&s.enc.quad[a]);
+    zcfw_cli_catch_signals();
+    rc = zcfw_cli_sample_loop("zc-encoder", &s, o.rate, o.count, emit, &o);
+    if (rc == ZCFW_EXIT_OK && o.home_run != NULL)
+        rc = save_home_run(&o, &s);
+    zcfw_source_close(&s);
+    return rc;
+}

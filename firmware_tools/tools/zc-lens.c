@@ -1,0 +1,84 @@
+/*
+ * zc-lens: zoom/focus (and iris) positions from a Sony VISCA camera or lens over a
+ * serial port, as JSON lines.
+ *
+ *   zc-lens --port /dev/ttyUSB0 [--address 1] [--baud 9600] [--rate 5] [--count N]
+ *           [--lens-iris] [--no-block] [--axes axes.csv] [--units counts|steps|norm]
+ *
+ * One line per sample: {"t":SECONDS,"zoom":V,"focus":V[,"iris":V],"clamped":B,
+ * "zoom_raw":Z,"focus_raw":F[,"iris_raw":I]}. By default one lens block inquiry per sample
+ * (zoom and focus in one reply); --no-block asks CAM_ZoomPosInq and CAM_FocusPosInq.
+ * Timeouts, error replies and hang-ups are reported on stderr and retried (the port is
+ * reopened after a hang-up). Exit 1 when the port cannot be opened.
+ */
+#include <string.h>
+#include "zcfw/cli.h"
+
+static const char usage[] =
+    "usage: zc-lens --port /dev/ttyUSB0 [--address 1..7] [--baud 9600|19200|38400]\n"
+    "               [--rate HZ] [--count N] [--lens-iris] [--no-block]\n"
+    "               [--axes FILE] [--units counts|steps|norm]\n";
+
+typedef struct opts {
+    zcfw_source_opts src;
+    double rate;
+    unsigned count;
+} opts;
+
+static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
+{
+    opts *o = ctx;
+    if (strcmp(name, "--rate") == 0) {
+        if (!zcfw_cli_real(value, 0.01, 100, &o->rate))
+            return snprintf(err, cap, "--rate %s: expected 0.01 to 100 Hz", value), -1;
+        return 1;
+    }
+    if (strcmp(name, "--count") == 0) {
+        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
+            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
+        return 1;
+    }
+    if (strcmp(name, "--chip") == 0 || strcmp(name, "--encoders") == 0 ||
+        strcmp(name, "--zoom") == 0 || strcmp(name, "--focus") == 0 ||
+        strcmp(name, "--iris") == 0 || strcmp(name, "--home") == 0)
+        return snprintf(err, cap, "%s: zc-lens reads VISCA; use zc-encoder for GPIO", name), -1;
+    return zcfw_source_option(&o->src, name, value, err, cap);
+}
+
+static int emit(void *ctx, const zcfw_positions *p)
+{
+    (void)ctx;
+    printf("{");
+    zcfw_cli_print_positions(stdout, p);
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+        if (p->has[a])
+            printf(",\"%s_raw\":%lld", zcfw_axis_name(a), (long long)p->raw[a]);
+    printf("}\n");
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    zcfw_source s;
+    int rc;
+    memset(&o, 0, sizeof o);
+    zcfw_source_opts_init(&o.src);
+    o.rate = 5;
+    rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
+    if (rc != 0)
+        return rc == 3 ? ZCFW_EXIT_OK : rc;
+    if (o.src.port == NULL) {
+        fprintf(stderr, "zc-lens: --port PATH is required\n%s", usage);
+        return ZCFW_EXIT_USAGE;
+    }
+    rc = zcfw_source_open(&s, &o.src);
+    if (rc != ZCFW_OK) {
+        zcfw_cli_error("zc-lens", s.err);
+        return ZCFW_EXIT_ERROR;
+    }
+    zcfw_cli_catch_signals();
+    rc = zcfw_cli_sample_loop("zc-lens", &s, o.rate, o.count, emit, &o);
+    zcfw_source_close(&s);
+    return rc;
+}

@@ -1,0 +1,126 @@
+/*
+ * zc-monitor: the current intrinsics of a zoom lens, from its motor positions and a
+ * zoom/focus table, as JSON lines at a chosen rate.
+ *
+ *   zc-monitor --table lens.zct (--chip CHIP --zoom A,B --focus A,B | --port /dev/ttyUSB0)
+ *              [--rate 10] [--count N] [--axes FILE] [--units counts|steps|norm]
+ *
+ * Positions must be in the units the table was built in (--units with --axes as at
+ * capture time). Each line carries "clamped":true when a motor is outside its end stops
+ * or the setting outside the calibrated range (the values are then the edge's, never an
+ * extrapolation). See zcfw/monitor.h for the line. Exit 1 for a missing or invalid
+ * table or device, 2 for usage errors.
+ */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include "zcfw/cli.h"
+#include "zcfw/monitor.h"
+
+static const char usage[] =
+    "usage: zc-monitor --table FILE.zct (--chip CHIP --zoom A,B [--focus A,B] | --port TTY\n"
+    "                  [--address A] [--baud B]) [--rate HZ] [--count N] [--axes FILE]\n"
+    "                  [--units counts|steps|norm]\n";
+
+typedef struct opts {
+    zcfw_source_opts src;
+    const char *table;
+    double rate;
+    unsigned count;
+    zc_table t;
+} opts;
+
+static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
+{
+    opts *o = ctx;
+    if (strcmp(name, "--table") == 0) {
+        o->table = value;
+    } else if (strcmp(name, "--rate") == 0) {
+        if (!zcfw_cli_real(value, 0.01, 1000, &o->rate))
+            return snprintf(err, cap, "--rate %s: expected 0.01 to 1000 Hz", value), -1;
+    } else if (strcmp(name, "--count") == 0) {
+        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
+            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
+    } else {
+        return zcfw_source_option(&o->src, name, value, err, cap);
+    }
+    return 1;
+}
+
+/* Read the whole table file into an 8-byte aligned buffer (malloc's alignment). */
+static void *load_table(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    void *buf = NULL;
+    long n;
+    if (f == NULL) {
+        fprintf(stderr, "zc-monitor: %s: cannot open table (%s)\n", path, strerror(errno));
+        return NULL;
+    }
+    if (fseek(f, 0, SEEK_END) != 0 || (n = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
+        n > 256L * 1024 * 1024) {
+        fprintf(stderr, "zc-monitor: %s: cannot read table size (or larger than 256 MiB)\n", path);
+        fclose(f);
+        return NULL;
+    }
+    buf = malloc(n > 0 ? (size_t)n : 1);
+    if (buf == NULL || fread(buf, 1, (size_t)n, f) != (size_t)n) {
+        fprintf(stderr, "zc-monitor: %s: cannot read table\n", path);
+        free(buf);
+        fclose(f);
+        return NULL;
+    }
+    fclose(f);
+    *len = (size_t)n;
+    return buf;
+}
+
+static int emit(void *ctx, const zcfw_positions *p)
+{
+    opts *o = ctx;
+    char line[768], err[300];
+    if (zcfw_monitor_line(&o->t, p, line, sizeof line, err, sizeof err) != ZCFW_OK) {
+        fprintf(stderr, "zc-monitor: %s: %s\n", o->table, err);
+        return 1;
+    }
+    fputs(line, stdout);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    opts o;
+    zcfw_source s;
+    void *buf;
+    size_t len = 0;
+    int rc;
+    memset(&o, 0, sizeof o);
+    zcfw_source_opts_init(&o.src);
+    o.rate = 10;
+    rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
+    if (rc != 0)
+        return rc == 3 ? ZCFW_EXIT_OK : rc;
+    if (o.table == NULL) {
+        fprintf(stderr, "zc-monitor: --table FILE.zct is required\n%s", usage);
+        return ZCFW_EXIT_USAGE;
+    }
+    if ((buf = load_table(o.table, &len)) == NULL)
+        return ZCFW_EXIT_ERROR;
+    if ((rc = zc_table_open(&o.t, buf, len)) != ZC_OK) {
+        fprintf(stderr, "zc-monitor: %s: not a valid zoom/focus table: %s\n", o.table,
+                zc_status_str(rc));
+        free(buf);
+        return ZCFW_EXIT_ERROR;
+    }
+    rc = zcfw_source_open(&s, &o.src);
+    if (rc != ZCFW_OK) {
+        zcfw_cli_error("zc-monitor", s.err);
+        free(buf);
+        return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
+    }
+    zcfw_cli_catch_signals();
+    rc = zcfw_cli_sample_loop("zc-monitor", &s, o.rate, o.count, emit, &o);
+    zcfw_source_close(&s);
+    free(buf);
+    return rc;
+}

@@ -1,0 +1,63 @@
+/*
+ * Command-line plumbing shared by the zc-* tools: option iteration, number parsing,
+ * stop signals, JSON output of positions. Exit codes: 0 success, 1 device or input error
+ * (message on stderr naming the device/file), 2 usage error.
+ */
+#ifndef ZCFW_CLI_H
+#define ZCFW_CLI_H
+
+#include <signal.h>
+#include <stdio.h>
+#include "zcfw/source.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ZCFW_EXIT_OK 0
+#define ZCFW_EXIT_ERROR 1
+#define ZCFW_EXIT_USAGE 2
+
+/* Set by SIGINT/SIGTERM once zcfw_cli_catch_signals() ran: loops finish and clean up. */
+extern volatile sig_atomic_t zcfw_cli_stop;
+void zcfw_cli_catch_signals(void);
+
+/* Called per option; returns 1 used, 0 unknown option, < 0 bad value (message in err). */
+typedef int (*zcfw_cli_option_fn)(void *ctx, const char *name, const char *value, char *err,
+                                  size_t cap);
+
+/*
+ * Walk argv: "--name value", "--name=value", or a flag ("--name") when is_flag(name).
+ * "--help"/"-h" prints usage to stdout and returns 3. A usage problem prints
+ * "PROG: what" and the usage to stderr and returns ZCFW_EXIT_USAGE. Otherwise 0.
+ */
+int zcfw_cli_parse(int argc, char **argv, int (*is_flag)(const char *name),
+                   zcfw_cli_option_fn fn, void *ctx, const char *usage);
+
+/* Unsigned integer in [lo, hi]; 0 if not one. */
+int zcfw_cli_unsigned(const char *s, unsigned lo, unsigned hi, unsigned *out);
+
+/* Finite decimal in [lo, hi]; 0 if not one. */
+int zcfw_cli_real(const char *s, double lo, double hi, double *out);
+
+/* Print "t":SECONDS,"zoom":v,"focus":v[,"iris":v],"clamped":bool (no braces). */
+void zcfw_cli_print_positions(FILE *f, const zcfw_positions *p);
+
+/*
+ * The tools' sampling loop: every 1/rate_hz seconds read the source and hand the
+ * positions to emit (which prints a JSON line), until `count` readings were emitted
+ * (0 = until SIGINT/SIGTERM) or emit returns non-zero. A lens that times out, answers
+ * with an error or hangs up is reported on stderr and asked again at the next tick (the
+ * port reconnects on its own); an encoder read error ends the loop. Returns an exit code.
+ */
+int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsigned count,
+                         int (*emit)(void *ctx, const zcfw_positions *p), void *ctx);
+
+/* Print "PROG: message" to stderr. */
+void zcfw_cli_error(const char *prog, const char *msg);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ZCFW_CLI_H */
