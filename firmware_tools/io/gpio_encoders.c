@@ -83,7 +83,7 @@ static int request_line(zcfw_encoders *enc, int a, int r, const char *consumer)
 }
 
 int zcfw_encoders_open(zcfw_encoders *enc, const char *chip,
-                       const zcfw_gpio_axis_cfg cfg[ZCFW_AXIS_COUNT], const char *consumer)
+                       const zcfw_gpio_axis_cfg *cfg, const char *consumer)
 {
     int rc;
     memset(enc, 0, sizeof *enc);

@@ -40,14 +40,14 @@ typedef struct zcfw_encoders {
 /*
  * Open `chip` (name "gpiochip0", path "/dev/gpiochip0", label or number, as
  * gpiod_chip_open_lookup takes), request the configured lines for both-edge events under
- * `consumer`, and start each decoder from the lines' current levels. Errors (enc->err
+ * `consumer` (cfg: ZCFW_AXIS_COUNT entries, zoom, focus, iris), and start each decoder from the lines' current levels. Errors (enc->err
  * says which chip/line and why; everything requested so far is released):
  * ZCFW_ERR_NODEV (no chip, or no such line on it), ZCFW_ERR_PERM, ZCFW_ERR_BUSY (a line is
  * held by another consumer), ZCFW_ERR_INVAL (no axis enabled, the same line twice),
  * ZCFW_ERR_IO.
  */
 int zcfw_encoders_open(zcfw_encoders *enc, const char *chip,
-                       const zcfw_gpio_axis_cfg cfg[ZCFW_AXIS_COUNT], const char *consumer);
+                       const zcfw_gpio_axis_cfg *cfg, const char *consumer);
 
 /*
  * Wait up to timeout_ms (0: do not wait) for edges, then read and decode all queued ones.
