@@ -21,31 +21,11 @@ void zcfw_quad_init(zcfw_quad *q, unsigned ab)
     *q = z;
 }
 
-static void quad_move(zcfw_quad *q, int delta)
-{
-    if (delta > 0) {
-        if (q->count == INT64_MAX) {
-            q->saturated = 1;
-            return;
-        }
-        q->count++;
-        if (q->count > q->max_seen)
-            q->max_seen = q->count;
-    } else {
-        if (q->count == INT64_MIN) {
-            q->saturated = 1;
-            return;
-        }
-        q->count--;
-        if (q->count < q->min_seen)
-            q->min_seen = q->count;
-    }
-}
-
 int zcfw_quad_step(zcfw_quad *q, unsigned ab, uint64_t t_ns)
 {
     unsigned next = ab & 3u;
     int delta = quad_table[(q->ab << 2) | next];
+    int64_t limit, c;
     q->ab = (uint8_t)next;
     if (delta == 0)
         return 0;
@@ -54,11 +34,20 @@ int zcfw_quad_step(zcfw_quad *q, unsigned ab, uint64_t t_ns)
         q->illegal++;
         return ZCFW_QUAD_ILLEGAL;
     }
-    quad_move(q, delta);
+    /* The common path, written to compile to conditional moves: a random walk reverses
+     * unpredictably, so branches on direction would mispredict. */
     q->transitions++;
-    if (q->dir != 0 && q->dir != delta)
-        q->reversals++;
+    q->reversals += (uint32_t)(q->dir == -delta);
     q->dir = (int8_t)delta;
+    limit = delta > 0 ? INT64_MAX : INT64_MIN;
+    if (q->count == limit) {
+        q->saturated = 1;
+        return delta;
+    }
+    c = q->count + delta;
+    q->count = c;
+    q->max_seen = c > q->max_seen ? c : q->max_seen;
+    q->min_seen = c < q->min_seen ? c : q->min_seen;
     return delta;
 }
 
