@@ -155,3 +155,49 @@ int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsig
     }
     return ZCFW_EXIT_OK;
 }
+
+int zcfw_cli_sampling_option(zcfw_cli_sampling *smp, const char *name, const char *value,
+                             char *err, size_t cap)
+{
+    if (strcmp(name, "--rate") == 0) {
+        if (!zcfw_cli_real(value, 0.01, smp->max_rate, &smp->rate)) {
+            snprintf(err, cap, "--rate %s: expected 0.01 to %g samples per second", value,
+                     smp->max_rate);
+            return -1;
+        }
+        return 1;
+    }
+    if (strcmp(name, "--count") == 0) {
+        if (!zcfw_cli_unsigned(value, 0, 100000000, &smp->count)) {
+            snprintf(err, cap, "--count %s: expected a number of samples (0 = until stopped)",
+                     value);
+            return -1;
+        }
+        return 1;
+    }
+    return 0;
+}
+
+int zcfw_cli_open_source(const char *prog, zcfw_source *s, const zcfw_source_opts *o)
+{
+    int rc = zcfw_source_open(s, o);
+    if (rc == ZCFW_OK)
+        return ZCFW_EXIT_OK;
+    zcfw_cli_error(prog, s->err);
+    return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
+}
+
+void zcfw_cli_sampling_init(zcfw_source_opts *src, zcfw_cli_sampling *smp, double rate,
+                            double max_rate)
+{
+    zcfw_source_opts_init(src);
+    smp->rate = rate;
+    smp->max_rate = max_rate;
+    smp->count = 0;
+}
+
+int zcfw_cli_missing(const char *prog, const char *option, const char *usage)
+{
+    fprintf(stderr, "%s: %s is required\n%s", prog, option, usage);
+    return ZCFW_EXIT_USAGE;
+}

@@ -54,7 +54,7 @@ static int configure(zcfw_serial *s)
 {
     struct termios t;
     if (tcgetattr(s->fd, &t) != 0)
-        return fail(s, ZCFW_ERR_INVAL, "%s: not a serial port (%s)", s->path, strerror(errno));
+        return fail(s, ZCFW_ERR_NODEV, "%s: not a serial port (%s)", s->path, strerror(errno));
     cfmakeraw(&t);
     t.c_cflag &= ~(tcflag_t)(CSTOPB | PARENB | CSIZE | CRTSCTS);
     t.c_cflag |= CS8 | CLOCAL | CREAD;

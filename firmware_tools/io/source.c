@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "zcfw/cli.h"
 #include "zcfw/files.h"
 
 void zcfw_source_opts_init(zcfw_source_opts *o)
@@ -49,19 +50,6 @@ static int parse_lines(const char *v, zcfw_gpio_axis_cfg *c)
     return 1;
 }
 
-static int parse_unsigned(const char *v, unsigned lo, unsigned hi, unsigned *out)
-{
-    char *end;
-    unsigned long x;
-    if (v == NULL || *v < '0' || *v > '9')
-        return 0;
-    x = strtoul(v, &end, 10);
-    if (*end != '\0' || x < lo || x > hi)
-        return 0;
-    *out = (unsigned)x;
-    return 1;
-}
-
 int zcfw_source_option(zcfw_source_opts *o, const char *name, const char *value, char *err,
                        size_t cap)
 {
@@ -86,12 +74,12 @@ int zcfw_source_option(zcfw_source_opts *o, const char *name, const char *value,
         }
         o->port = value + 6;
     } else if (strcmp(name, "--address") == 0) {
-        if (!parse_unsigned(value, 1, 7, &o->address)) {
+        if (!zcfw_cli_unsigned(value, 1, 7, &o->address)) {
             snprintf(err, cap, "--address %s: expected a VISCA address 1..7", value);
             return ZCFW_ERR_INVAL;
         }
     } else if (strcmp(name, "--baud") == 0) {
-        if (!parse_unsigned(value, 1, 1000000, &o->baud) || !zcfw_serial_baud_ok(o->baud)) {
+        if (!zcfw_cli_unsigned(value, 1, 1000000, &o->baud) || !zcfw_serial_baud_ok(o->baud)) {
             snprintf(err, cap, "--baud %s: expected 9600, 19200 or 38400", value);
             return ZCFW_ERR_INVAL;
         }

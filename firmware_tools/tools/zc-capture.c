@@ -194,20 +194,17 @@ int main(int argc, char **argv)
     rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
     if (rc != 0)
         return rc == 3 ? ZCFW_EXIT_OK : rc;
-    if (o.out == NULL) {
-        fprintf(stderr, "zc-capture: --out DIR is required\n%s", usage);
-        return ZCFW_EXIT_USAGE;
-    }
+    if (o.out == NULL)
+        return zcfw_cli_missing("zc-capture", "--out DIR", usage);
     have_src = o.src.chip != NULL || o.src.port != NULL || o.src.axis[0].enabled ||
                o.src.axis[1].enabled || o.src.axis[2].enabled;
     if (zcfw_v4l2_open(&cam, o.device, o.fmt, o.width, o.height) != ZCFW_OK) {
         zcfw_cli_error("zc-capture", cam.err);
         return ZCFW_EXIT_ERROR;
     }
-    if (have_src && (rc = zcfw_source_open(&src, &o.src)) != ZCFW_OK) {
-        zcfw_cli_error("zc-capture", src.err);
+    if (have_src && (rc = zcfw_cli_open_source("zc-capture", &src, &o.src)) != ZCFW_EXIT_OK) {
         zcfw_v4l2_close(&cam);
-        return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
+        return rc;
     }
     if (mkdir(o.out, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "zc-capture: %s: cannot create directory (%s)\n", o.out, strerror(errno));

@@ -22,8 +22,8 @@ static const char usage[] =
 
 typedef struct opts {
     zcfw_source_opts src;
-    double rate;
-    unsigned count, min_span;
+    zcfw_cli_sampling smp;
+    unsigned min_span;
     const char *home_run;
     zcfw_source *s;
 } opts;
@@ -36,13 +36,10 @@ static int is_flag(const char *name)
 static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
 {
     opts *o = ctx;
-    if (strcmp(name, "--rate") == 0) {
-        if (!zcfw_cli_real(value, 0.01, 1000, &o->rate))
-            return snprintf(err, cap, "--rate %s: expected 0.01 to 1000 Hz", value), -1;
-    } else if (strcmp(name, "--count") == 0) {
-        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
-            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
-    } else if (strcmp(name, "--min-span") == 0) {
+    int rc = zcfw_cli_sampling_option(&o->smp, name, value, err, cap);
+    if (rc != 0)
+        return rc;
+    if (strcmp(name, "--min-span") == 0) {
         if (!zcfw_cli_unsigned(value, 1, 1000000000, &o->min_span))
             return snprintf(err, cap, "--min-span %s: expected counts >= 1", value), -1;
     } else if (strcmp(name, "--home-run") == 0) {
@@ -109,26 +106,20 @@ int main(int argc, char **argv)
     zcfw_source s;
     int rc;
     memset(&o, 0, sizeof o);
-    zcfw_source_opts_init(&o.src);
-    o.rate = 10;
+    zcfw_cli_sampling_init(&o.src, &o.smp, 10, 1000);
     o.min_span = 100;
     rc = zcfw_cli_parse(argc, argv, is_flag, option, &o, usage);
     if (rc != 0)
         return rc == 3 ? ZCFW_EXIT_OK : rc;
-    if (o.src.chip == NULL) {
-        fprintf(stderr, "zc-encoder: --chip CHIP is required\n%s", usage);
-        return ZCFW_EXIT_USAGE;
-    }
-    rc = zcfw_source_open(&s, &o.src);
-    if (rc != ZCFW_OK) {
-        zcfw_cli_error("zc-encoder", s.err);
-        return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
-    }
+    if (o.src.chip == NULL)
+        return zcfw_cli_missing("zc-encoder", "--chip CHIP", usage);
+    if ((rc = zcfw_cli_open_source("zc-encoder", &s, &o.src)) != ZCFW_EXIT_OK)
+        return rc;
     o.s = &s;
     for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
         zcfw_quad_track_reset(&s.enc.quad[a]);
     zcfw_cli_catch_signals();
-    rc = zcfw_cli_sample_loop("zc-encoder", &s, o.rate, o.count, emit, &o);
+    rc = zcfw_cli_sample_loop("zc-encoder", &s, o.smp.rate, o.smp.count, emit, &o);
     if (rc == ZCFW_EXIT_OK && o.home_run != NULL)
         rc = save_home_run(&o, &s);
     zcfw_source_close(&s);

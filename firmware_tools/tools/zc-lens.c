@@ -21,23 +21,15 @@ static const char usage[] =
 
 typedef struct opts {
     zcfw_source_opts src;
-    double rate;
-    unsigned count;
+    zcfw_cli_sampling smp;
 } opts;
 
 static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
 {
     opts *o = ctx;
-    if (strcmp(name, "--rate") == 0) {
-        if (!zcfw_cli_real(value, 0.01, 100, &o->rate))
-            return snprintf(err, cap, "--rate %s: expected 0.01 to 100 Hz", value), -1;
-        return 1;
-    }
-    if (strcmp(name, "--count") == 0) {
-        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
-            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
-        return 1;
-    }
+    int rc = zcfw_cli_sampling_option(&o->smp, name, value, err, cap);
+    if (rc != 0)
+        return rc;
     if (strcmp(name, "--chip") == 0 || strcmp(name, "--encoders") == 0 ||
         strcmp(name, "--zoom") == 0 || strcmp(name, "--focus") == 0 ||
         strcmp(name, "--iris") == 0 || strcmp(name, "--home") == 0)
@@ -63,22 +55,16 @@ int main(int argc, char **argv)
     zcfw_source s;
     int rc;
     memset(&o, 0, sizeof o);
-    zcfw_source_opts_init(&o.src);
-    o.rate = 5;
+    zcfw_cli_sampling_init(&o.src, &o.smp, 5, 100);
     rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
     if (rc != 0)
         return rc == 3 ? ZCFW_EXIT_OK : rc;
-    if (o.src.port == NULL) {
-        fprintf(stderr, "zc-lens: --port PATH is required\n%s", usage);
-        return ZCFW_EXIT_USAGE;
-    }
-    rc = zcfw_source_open(&s, &o.src);
-    if (rc != ZCFW_OK) {
-        zcfw_cli_error("zc-lens", s.err);
-        return ZCFW_EXIT_ERROR;
-    }
+    if (o.src.port == NULL)
+        return zcfw_cli_missing("zc-lens", "--port PATH", usage);
+    if ((rc = zcfw_cli_open_source("zc-lens", &s, &o.src)) != ZCFW_EXIT_OK)
+        return rc;
     zcfw_cli_catch_signals();
-    rc = zcfw_cli_sample_loop("zc-lens", &s, o.rate, o.count, emit, &o);
+    rc = zcfw_cli_sample_loop("zc-lens", &s, o.smp.rate, o.smp.count, emit, &o);
     zcfw_source_close(&s);
     return rc;
 }

@@ -25,26 +25,21 @@ static const char usage[] =
 typedef struct opts {
     zcfw_source_opts src;
     const char *table;
-    double rate;
-    unsigned count;
+    zcfw_cli_sampling smp;
     zc_table t;
 } opts;
 
 static int option(void *ctx, const char *name, const char *value, char *err, size_t cap)
 {
     opts *o = ctx;
+    int rc = zcfw_cli_sampling_option(&o->smp, name, value, err, cap);
+    if (rc != 0)
+        return rc;
     if (strcmp(name, "--table") == 0) {
         o->table = value;
-    } else if (strcmp(name, "--rate") == 0) {
-        if (!zcfw_cli_real(value, 0.01, 1000, &o->rate))
-            return snprintf(err, cap, "--rate %s: expected 0.01 to 1000 Hz", value), -1;
-    } else if (strcmp(name, "--count") == 0) {
-        if (!zcfw_cli_unsigned(value, 0, 100000000, &o->count))
-            return snprintf(err, cap, "--count %s: expected a number of lines", value), -1;
-    } else {
-        return zcfw_source_option(&o->src, name, value, err, cap);
+        return 1;
     }
-    return 1;
+    return zcfw_source_option(&o->src, name, value, err, cap);
 }
 
 /* Read the whole table file into an 8-byte aligned buffer (malloc's alignment). */
@@ -95,15 +90,12 @@ int main(int argc, char **argv)
     size_t len = 0;
     int rc;
     memset(&o, 0, sizeof o);
-    zcfw_source_opts_init(&o.src);
-    o.rate = 10;
+    zcfw_cli_sampling_init(&o.src, &o.smp, 10, 1000);
     rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
     if (rc != 0)
         return rc == 3 ? ZCFW_EXIT_OK : rc;
-    if (o.table == NULL) {
-        fprintf(stderr, "zc-monitor: --table FILE.zct is required\n%s", usage);
-        return ZCFW_EXIT_USAGE;
-    }
+    if (o.table == NULL)
+        return zcfw_cli_missing("zc-monitor", "--table FILE.zct", usage);
     if ((buf = load_table(o.table, &len)) == NULL)
         return ZCFW_EXIT_ERROR;
     if ((rc = zc_table_open(&o.t, buf, len)) != ZC_OK) {
@@ -112,14 +104,12 @@ int main(int argc, char **argv)
         free(buf);
         return ZCFW_EXIT_ERROR;
     }
-    rc = zcfw_source_open(&s, &o.src);
-    if (rc != ZCFW_OK) {
-        zcfw_cli_error("zc-monitor", s.err);
+    if ((rc = zcfw_cli_open_source("zc-monitor", &s, &o.src)) != ZCFW_EXIT_OK) {
         free(buf);
-        return rc == ZCFW_ERR_INVAL ? ZCFW_EXIT_USAGE : ZCFW_EXIT_ERROR;
+        return rc;
     }
     zcfw_cli_catch_signals();
-    rc = zcfw_cli_sample_loop("zc-monitor", &s, o.rate, o.count, emit, &o);
+    rc = zcfw_cli_sample_loop("zc-monitor", &s, o.smp.rate, o.smp.count, emit, &o);
     zcfw_source_close(&s);
     free(buf);
     return rc;

@@ -53,6 +53,31 @@ void zcfw_cli_print_positions(FILE *f, const zcfw_positions *p);
 int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsigned count,
                          int (*emit)(void *ctx, const zcfw_positions *p), void *ctx);
 
+/* --rate HZ and --count N of the sampling tools. */
+typedef struct zcfw_cli_sampling {
+    double rate;       /* samples per second, default set by the tool */
+    double max_rate;   /* upper bound the tool accepts */
+    unsigned count;    /* samples to emit, 0 = until stopped */
+} zcfw_cli_sampling;
+
+/* Defaults of a sampling tool: source options reset, `rate` per second up to max_rate. */
+void zcfw_cli_sampling_init(zcfw_source_opts *src, zcfw_cli_sampling *smp, double rate,
+                            double max_rate);
+
+/* Print "PROG: OPTION is required" and the usage; returns ZCFW_EXIT_USAGE. */
+int zcfw_cli_missing(const char *prog, const char *option, const char *usage);
+
+/* Take --rate or --count: 1 used, 0 not one of them, -1 bad value (message in err). */
+int zcfw_cli_sampling_option(zcfw_cli_sampling *smp, const char *name, const char *value,
+                             char *err, size_t cap);
+
+/*
+ * Open the position source for tool `prog`; on failure print the reason and return the
+ * exit code (ZCFW_EXIT_USAGE for inconsistent options, ZCFW_EXIT_ERROR for a device or
+ * file problem), else ZCFW_EXIT_OK.
+ */
+int zcfw_cli_open_source(const char *prog, zcfw_source *s, const zcfw_source_opts *o);
+
 /* Print "PROG: message" to stderr. */
 void zcfw_cli_error(const char *prog, const char *msg);
 

@@ -29,8 +29,8 @@ typedef struct zcfw_serial {
 int zcfw_serial_baud_ok(unsigned baud);
 
 /*
- * Open and configure path. ZCFW_ERR_NODEV (no such file), ZCFW_ERR_PERM, ZCFW_ERR_BUSY
- * (held exclusively by another process), ZCFW_ERR_INVAL (bad baud, not a terminal),
+ * Open and configure path. ZCFW_ERR_NODEV (no such file, or not a terminal), ZCFW_ERR_PERM,
+ * ZCFW_ERR_BUSY (held exclusively by another process), ZCFW_ERR_INVAL (bad baud),
  * ZCFW_ERR_IO otherwise. s->fd stays -1 on failure.
  */
 int zcfw_serial_open(zcfw_serial *s, const char *path, unsigned baud);

@@ -137,7 +137,7 @@ static void missing_or_wrong_ports_fail_clearly(void **state)
     zcfw_visca_port p;
     assert_int_equal(zcfw_visca_port_open(&p, "/dev/ttyNOSUCH9", 9600, 1), ZCFW_ERR_NODEV);
     assert_non_null(strstr(p.err, "/dev/ttyNOSUCH9"));
-    assert_int_equal(zcfw_visca_port_open(&p, "/dev/null", 9600, 1), ZCFW_ERR_INVAL);
+    assert_int_equal(zcfw_visca_port_open(&p, "/dev/null", 9600, 1), ZCFW_ERR_NODEV);
     assert_non_null(strstr(p.err, "not a serial port"));
     assert_int_equal(zcfw_visca_port_open(&p, "/dev/null", 4800, 1), ZCFW_ERR_INVAL);
     assert_non_null(strstr(p.err, "4800"));
