@@ -24,14 +24,51 @@ static int fail(zcfw_v4l2 *v, int code, const char *fmt, ...)
     return code;
 }
 
-/* ioctl retried on EINTR. */
-static int xioctl(int fd, unsigned long req, void *arg)
+/* ioctl through the device operations, retried on EINTR. */
+static int xioctl(zcfw_v4l2 *v, unsigned long req, void *arg)
 {
     int r;
     do
-        r = v4l2_ioctl(fd, req, arg);
+        r = v->ops->ioctl(v->fd, req, arg);
     while (r < 0 && errno == EINTR);
     return r;
+}
+
+/* The real device: open(2), a raw VIDIOC_QUERYCAP so that a non-V4L2 file fails quietly
+ * (libv4l2 would print its own messages), then libv4l2 with conversions off: GREY/YUYV
+ * must be the device's own format, never an emulation. */
+static int real_open(const char *path)
+{
+    struct v4l2_capability cap;
+    int fd = open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC), e;
+    if (fd < 0)
+        return -1;
+    if (ioctl(fd, VIDIOC_QUERYCAP, &cap) != 0 || v4l2_fd_open(fd, V4L2_DISABLE_CONVERSION) < 0) {
+        e = errno == EINVAL ? ENOTTY : errno;
+        close(fd);
+        errno = e;
+        return -1;
+    }
+    return fd;
+}
+
+static void *real_mmap(size_t len, int fd, int64_t offset)
+{
+    return v4l2_mmap(NULL, len, PROT_READ | PROT_WRITE, MAP_SHARED, fd, (off_t)offset);
+}
+
+static int real_poll(int fd, int timeout_ms)
+{
+    struct pollfd p = {fd, POLLIN, 0};
+    return poll(&p, 1, timeout_ms);
+}
+
+static const zcfw_v4l2_ops real_ops = {real_open, v4l2_ioctl, real_mmap, v4l2_munmap,
+                                       v4l2_close, real_poll};
+
+const zcfw_v4l2_ops *zcfw_v4l2_default_ops(void)
+{
+    return &real_ops;
 }
 
 static const char *fourcc_name(uint32_t f, char out[5])
@@ -56,7 +93,7 @@ static int set_format(zcfw_v4l2 *v, zcfw_pixfmt fmt, uint32_t width, uint32_t he
     f.fmt.pix.height = height;
     f.fmt.pix.pixelformat = want;
     f.fmt.pix.field = V4L2_FIELD_NONE;
-    if (xioctl(v->fd, VIDIOC_S_FMT, &f) != 0)
+    if (xioctl(v, VIDIOC_S_FMT, &f) != 0)
         return fail(v, errno == EBUSY ? ZCFW_ERR_BUSY : ZCFW_ERR_FORMAT,
                     "%s: format %s %ux%u refused (%s)", v->path, fourcc_name(want, a), width,
                     height, strerror(errno));
@@ -84,7 +121,7 @@ static int map_buffers(zcfw_v4l2 *v)
     req.count = ZCFW_V4L2_BUFFERS;
     req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     req.memory = V4L2_MEMORY_MMAP;
-    if (xioctl(v->fd, VIDIOC_REQBUFS, &req) != 0 || req.count < 2)
+    if (xioctl(v, VIDIOC_REQBUFS, &req) != 0 || req.count < 2)
         return fail(v, ZCFW_ERR_IO, "%s: cannot get mmap buffers (%s)", v->path,
                     req.count < 2 && errno == 0 ? "fewer than 2" : strerror(errno));
     v->nbuf = req.count < ZCFW_V4L2_BUFFERS ? req.count : ZCFW_V4L2_BUFFERS;
@@ -94,17 +131,16 @@ static int map_buffers(zcfw_v4l2 *v)
         b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         b.memory = V4L2_MEMORY_MMAP;
         b.index = i;
-        if (xioctl(v->fd, VIDIOC_QUERYBUF, &b) != 0)
+        if (xioctl(v, VIDIOC_QUERYBUF, &b) != 0)
             return fail(v, ZCFW_ERR_IO, "%s: QUERYBUF %u failed (%s)", v->path, i, strerror(errno));
-        v->start[i] = v4l2_mmap(NULL, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, v->fd,
-                                b.m.offset);
+        v->start[i] = v->ops->mmap(b.length, v->fd, b.m.offset);
         if (v->start[i] == MAP_FAILED) {
             v->start[i] = NULL;
             return fail(v, ZCFW_ERR_IO, "%s: mmap of buffer %u failed (%s)", v->path, i,
                         strerror(errno));
         }
         v->length[i] = b.length;
-        if (xioctl(v->fd, VIDIOC_QBUF, &b) != 0)
+        if (xioctl(v, VIDIOC_QBUF, &b) != 0)
             return fail(v, ZCFW_ERR_IO, "%s: QBUF %u failed (%s)", v->path, i, strerror(errno));
     }
     return ZCFW_OK;
@@ -113,47 +149,42 @@ static int map_buffers(zcfw_v4l2 *v)
 int zcfw_v4l2_open(zcfw_v4l2 *v, const char *path, zcfw_pixfmt fmt, uint32_t width,
                    uint32_t height)
 {
+    return zcfw_v4l2_open_ops(v, zcfw_v4l2_default_ops(), path, fmt, width, height);
+}
+
+int zcfw_v4l2_open_ops(zcfw_v4l2 *v, const zcfw_v4l2_ops *ops, const char *path,
+                       zcfw_pixfmt fmt, uint32_t width, uint32_t height)
+{
     struct v4l2_capability cap;
-    int rc, fd;
+    uint32_t caps;
+    int rc;
     memset(v, 0, sizeof *v);
     v->fd = -1;
+    v->ops = ops;
     snprintf(v->path, sizeof v->path, "%s", path);
     if ((fmt != ZCFW_PIX_GREY && fmt != ZCFW_PIX_YUYV) || width == 0 || height == 0 ||
         width > 16384 || height > 16384)
         return fail(v, ZCFW_ERR_INVAL, "%s: bad capture format or size %ux%u", v->path, width,
                     height);
-    fd = open(path, O_RDWR | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) {
+    v->fd = ops->open(path);
+    if (v->fd < 0) {
         int e = errno;
+        v->fd = -1;
+        if (e == ENOTTY)
+            return fail(v, ZCFW_ERR_NODEV, "%s: not a V4L2 device (%s)", v->path, strerror(e));
         return fail(v, e == ENOENT || e == ENODEV || e == ENXIO ? ZCFW_ERR_NODEV
                        : e == EACCES || e == EPERM               ? ZCFW_ERR_PERM
                        : e == EBUSY                              ? ZCFW_ERR_BUSY
                                                                  : ZCFW_ERR_IO,
                     "%s: cannot open video device (%s)", v->path, strerror(e));
     }
-    /* Check with the plain ioctl first: libv4l2 would print its own noise on a non-V4L2
-     * file. Then hand the descriptor to libv4l2, conversions off: GREY/YUYV must be the
-     * device's own format, not an emulation. */
-    if (ioctl(fd, VIDIOC_QUERYCAP, &cap) != 0) {
-        int e = errno;
-        close(fd);
-        return fail(v, ZCFW_ERR_NODEV, "%s: not a V4L2 device (%s)", v->path, strerror(e));
-    }
-    {
-        uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps
-                                                                  : cap.capabilities;
-        if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING)) {
-            close(fd);
-            return fail(v, ZCFW_ERR_NODEV, "%s (%s): not a streaming video capture device",
-                        v->path, (const char *)cap.card);
-        }
-    }
-    if (v4l2_fd_open(fd, V4L2_DISABLE_CONVERSION) < 0) {
-        int e = errno;
-        close(fd);
-        return fail(v, ZCFW_ERR_IO, "%s: libv4l2 refused the device (%s)", v->path, strerror(e));
-    }
-    v->fd = fd;
+    memset(&cap, 0, sizeof cap);
+    if (xioctl(v, VIDIOC_QUERYCAP, &cap) != 0)
+        return fail(v, ZCFW_ERR_NODEV, "%s: not a V4L2 device (%s)", v->path, strerror(errno));
+    caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+    if (!(caps & V4L2_CAP_VIDEO_CAPTURE) || !(caps & V4L2_CAP_STREAMING))
+        return fail(v, ZCFW_ERR_NODEV, "%s (%.32s): not a streaming video capture device",
+                    v->path, (const char *)cap.card);
     if ((rc = set_format(v, fmt, width, height)) != ZCFW_OK)
         return rc;
     return map_buffers(v);
@@ -165,8 +196,7 @@ static int dequeue(zcfw_v4l2 *v, struct v4l2_buffer *b, int timeout_ms)
     int64_t deadline = zcfw_monotonic_ms() + timeout_ms;
     for (;;) {
         int64_t left = deadline - zcfw_monotonic_ms();
-        struct pollfd p = {v->fd, POLLIN, 0};
-        int n = left > 0 ? poll(&p, 1, (int)left) : 0;
+        int n = left > 0 ? v->ops->poll(v->fd, (int)left) : 0;
         if (n < 0 && errno == EINTR)
             continue;
         if (n == 0) {
@@ -176,7 +206,7 @@ static int dequeue(zcfw_v4l2 *v, struct v4l2_buffer *b, int timeout_ms)
         memset(b, 0, sizeof *b);
         b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         b->memory = V4L2_MEMORY_MMAP;
-        if (n > 0 && xioctl(v->fd, VIDIOC_DQBUF, b) == 0)
+        if (n > 0 && xioctl(v, VIDIOC_DQBUF, b) == 0)
             return ZCFW_OK;
         if (n > 0 && errno == EAGAIN)
             continue;
@@ -197,7 +227,7 @@ int zcfw_v4l2_average(zcfw_v4l2 *v, zcfw_avg *avg, unsigned frames, int timeout_
         return ZCFW_ERR_INVAL;
     }
     if (!v->streaming) {
-        if (xioctl(v->fd, VIDIOC_STREAMON, &type) != 0) {
+        if (xioctl(v, VIDIOC_STREAMON, &type) != 0) {
             snprintf(v->err, sizeof v->err, "%s: STREAMON failed (%s)", v->path, strerror(errno));
             return ZCFW_ERR_IO;
         }
@@ -218,7 +248,7 @@ int zcfw_v4l2_average(zcfw_v4l2 *v, zcfw_avg *avg, unsigned frames, int timeout_
                                     : v->length[b.index],
                                 v->stride)
                  : ZCFW_ERR_IO;
-        if (b.index < v->nbuf && xioctl(v->fd, VIDIOC_QBUF, &b) != 0)
+        if (b.index < v->nbuf && xioctl(v, VIDIOC_QBUF, &b) != 0)
             rc = ZCFW_ERR_IO;
         if (rc != ZCFW_OK) {
             snprintf(v->err, sizeof v->err, "%s: frame %u unusable (%s)", v->path, k,
@@ -233,16 +263,16 @@ void zcfw_v4l2_close(zcfw_v4l2 *v)
 {
     if (v->fd >= 0 && v->streaming) {
         enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        xioctl(v->fd, VIDIOC_STREAMOFF, &type);
+        xioctl(v, VIDIOC_STREAMOFF, &type);
     }
     v->streaming = 0;
     for (unsigned i = 0; i < ZCFW_V4L2_BUFFERS; i++)
         if (v->start[i] != NULL) {
-            v4l2_munmap(v->start[i], v->length[i]);
+            v->ops->munmap(v->start[i], v->length[i]);
             v->start[i] = NULL;
         }
     if (v->fd >= 0) {
-        v4l2_close(v->fd);
+        v->ops->close(v->fd);
         v->fd = -1;
     }
 }

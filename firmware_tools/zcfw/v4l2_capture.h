@@ -20,7 +20,25 @@ extern "C" {
 
 #define ZCFW_V4L2_BUFFERS 4
 
+/*
+ * Device operations. zcfw_v4l2_open uses the real ones (open(2) and libv4l2); a test
+ * passes a simulated camera to zcfw_v4l2_open_ops to drive the same streaming code.
+ * open returns a descriptor, or -1 with errno (ENOTTY: the file is not a V4L2 device).
+ */
+typedef struct zcfw_v4l2_ops {
+    int (*open)(const char *path);
+    int (*ioctl)(int fd, unsigned long request, ...);
+    void *(*mmap)(size_t length, int fd, int64_t offset); /* MAP_FAILED on error */
+    int (*munmap)(void *start, size_t length);
+    int (*close)(int fd);
+    int (*poll)(int fd, int timeout_ms); /* > 0 a frame is ready, 0 timeout, < 0 error */
+} zcfw_v4l2_ops;
+
+/* The real device operations. */
+const zcfw_v4l2_ops *zcfw_v4l2_default_ops(void);
+
 typedef struct zcfw_v4l2 {
+    const zcfw_v4l2_ops *ops;
     int fd;                       /* -1 when closed */
     unsigned nbuf;
     void *start[ZCFW_V4L2_BUFFERS];
@@ -42,6 +60,10 @@ typedef struct zcfw_v4l2 {
  */
 int zcfw_v4l2_open(zcfw_v4l2 *v, const char *path, zcfw_pixfmt fmt, uint32_t width,
                    uint32_t height);
+
+/* zcfw_v4l2_open through the given device operations. */
+int zcfw_v4l2_open_ops(zcfw_v4l2 *v, const zcfw_v4l2_ops *ops, const char *path,
+                       zcfw_pixfmt fmt, uint32_t width, uint32_t height);
 
 /*
  * Stream `frames` consecutive frames into avg (initialized by the caller to the device
