@@ -82,6 +82,25 @@ static int request_line(zcfw_encoders *enc, int a, int r, const char *consumer)
     return ZCFW_OK;
 }
 
+/* Read the A/B levels of every axis into ab[]; 0 on success. */
+static int read_levels(zcfw_encoders *enc, unsigned ab[ZCFW_AXIS_COUNT])
+{
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
+        int va, vb;
+        if (!enc->cfg[a].enabled)
+            continue;
+        va = gpiod_line_get_value(enc->line[a][ZCFW_EDGE_A]);
+        vb = gpiod_line_get_value(enc->line[a][ZCFW_EDGE_B]);
+        if (va < 0 || vb < 0) {
+            snprintf(enc->err, sizeof enc->err, "%s: cannot read the %s lines (%s)",
+                     enc->chip_name, zcfw_axis_name(a), strerror(errno));
+            return -1;
+        }
+        ab[a] = (unsigned)(va << 1 | vb);
+    }
+    return 0;
+}
+
 int zcfw_encoders_open(zcfw_encoders *enc, const char *chip,
                        const zcfw_gpio_axis_cfg *cfg, const char *consumer)
 {
@@ -102,17 +121,37 @@ int zcfw_encoders_open(zcfw_encoders *enc, const char *chip,
         for (int r = 0; r < 3; r++)
             if ((rc = request_line(enc, a, r, consumer)) != ZCFW_OK)
                 return rc;
-    for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
-        int va, vb;
-        if (!cfg[a].enabled)
-            continue;
-        va = gpiod_line_get_value(enc->line[a][ZCFW_EDGE_A]);
-        vb = gpiod_line_get_value(enc->line[a][ZCFW_EDGE_B]);
-        if (va < 0 || vb < 0)
-            return fail(enc, ZCFW_ERR_IO, "%s: cannot read the %s lines (%s)", enc->chip_name,
-                        zcfw_axis_name(a), strerror(errno));
-        zcfw_quad_init(&enc->quad[a], (unsigned)(va << 1 | vb));
+    {
+        unsigned ab[ZCFW_AXIS_COUNT] = {0};
+        if (read_levels(enc, ab) != 0) {
+            zcfw_encoders_close(enc); /* the message is in enc->err */
+            return ZCFW_ERR_IO;
+        }
+        for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+            zcfw_quad_init(&enc->quad[a], ab[a]);
     }
+    return ZCFW_OK;
+}
+
+/*
+ * Nothing is queued: the decoders should agree with the lines. Read the levels, and only
+ * if no edge arrived meanwhile (which would make the comparison a race), take the lines'
+ * state where it differs.
+ */
+static int check_levels(zcfw_encoders *enc, struct gpiod_line_bulk *all)
+{
+    struct gpiod_line_bulk ready;
+    struct timespec zero = {0, 0};
+    unsigned ab[ZCFW_AXIS_COUNT] = {0};
+    if (read_levels(enc, ab) != 0)
+        return ZCFW_ERR_IO;
+    if (gpiod_line_event_wait_bulk(all, &zero, &ready) != 0)
+        return ZCFW_OK; /* an edge came in (or an error, seen at the next poll) */
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
+        if (enc->cfg[a].enabled && ab[a] != enc->quad[a].ab) {
+            enc->quad[a].ab = (uint8_t)ab[a];
+            enc->resyncs[a]++;
+        }
     return ZCFW_OK;
 }
 
@@ -139,7 +178,7 @@ int zcfw_encoders_poll(zcfw_encoders *enc, int timeout_ms)
         return ZCFW_ERR_IO;
     }
     if (rc == 0)
-        return 0;
+        return check_levels(enc, &all);
     for (unsigned i = 0; i < gpiod_line_bulk_num_lines(&ready); i++) {
         struct gpiod_line *l = gpiod_line_bulk_get_line(&ready, i);
         int got = gpiod_line_event_read_multiple(l, ev, PER_LINE);
@@ -148,6 +187,7 @@ int zcfw_encoders_poll(zcfw_encoders *enc, int timeout_ms)
                      enc->chip_name, strerror(errno));
             return ZCFW_ERR_IO;
         }
+        enc->full_reads += got == PER_LINE;
         for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
             for (int r = 0; r < 3; r++)
                 if (enc->line[a][r] == l)

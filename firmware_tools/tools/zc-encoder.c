@@ -6,7 +6,8 @@
  *              [--home-run OUT.csv [--min-span 100]]
  *
  * One line per sample: {"t":SECONDS,"zoom":V,...,"clamped":B,"zoom_count":C,
- * "zoom_illegal":I,"zoom_repeats":R,"zoom_homed":H,...}. --home zeroes an axis at its
+ * "zoom_illegal":I,"zoom_repeats":R,"zoom_resyncs":S,"zoom_homed":H,...,"full_reads":F}
+ * (illegal/repeats/resyncs/full_reads non-zero: edges were lost, see gpio_encoders.h). --home zeroes an axis at its
  * index pulse (third line offset). --home-run tracks each axis's travel while the motors
  * are driven end to end and, on exit (Ctrl-C or --count), writes the end stops found as
  * an axis config. Exit 1 for a missing chip, a busy line or no permission.
@@ -61,11 +62,11 @@ static int emit(void *ctx, const zcfw_positions *p)
         if (p->has[a]) {
             const zcfw_quad *q = &o->s->enc.quad[a];
             const char *n = zcfw_axis_name(a);
-            printf(",\"%s_count\":%lld,\"%s_illegal\":%u,\"%s_repeats\":%u,\"%s_homed\":%s", n,
-                   (long long)q->count, n, q->illegal, n, q->repeats, n,
-                   q->homed ? "true" : "false");
+            printf(",\"%s_count\":%lld,\"%s_illegal\":%u,\"%s_repeats\":%u,\"%s_resyncs\":%u,"
+                   "\"%s_homed\":%s", n, (long long)q->count, n, q->illegal, n, q->repeats, n,
+                   o->s->enc.resyncs[a], n, q->homed ? "true" : "false");
         }
-    printf("}\n");
+    printf(",\"full_reads\":%u}\n", o->s->enc.full_reads);
     return 0;
 }
 

@@ -5,8 +5,13 @@
  * all on one chip, all requested for both-edge events. The kernel timestamps each edge
  * (CLOCK_MONOTONIC by default); zcfw_encoders_poll reads what is queued on every line,
  * merges the events into time order (zcfw/edges.h) and feeds the decoders. The kernel
- * queue holds 16 events per line: poll often enough that a full motor speed burst fits
- * (an overflowed queue shows up as illegal transitions or repeats, never as a guess).
+ * queue holds 16 events per line and drops further ones silently (the v1 uAPI has no
+ * sequence numbers): poll often enough that a full-speed burst fits. Losses are made
+ * visible, never guessed over: a read that returns a full queue counts in `full_reads`,
+ * and whenever no event is pending the decoder state is compared with the line levels;
+ * a difference (events were lost) counts in `resyncs` and the state is taken from the
+ * lines. Losses of a multiple of 4 counts leave the state unchanged and only show as
+ * full reads.
  */
 #ifndef ZCFW_GPIO_ENCODERS_H
 #define ZCFW_GPIO_ENCODERS_H
@@ -33,6 +38,8 @@ typedef struct zcfw_encoders {
     zcfw_gpio_axis_cfg cfg[ZCFW_AXIS_COUNT];
     zcfw_quad quad[ZCFW_AXIS_COUNT];
     uint64_t events;     /* edge events read */
+    uint32_t full_reads; /* line reads that returned a full kernel queue: events may be lost */
+    uint32_t resyncs[ZCFW_AXIS_COUNT]; /* decoder state corrected from the line levels */
     char chip_name[64];
     char err[400];       /* last error, naming chip and line */
 } zcfw_encoders;
@@ -51,6 +58,7 @@ int zcfw_encoders_open(zcfw_encoders *enc, const char *chip,
 
 /*
  * Wait up to timeout_ms (0: do not wait) for edges, then read and decode all queued ones.
+ * With nothing pending, checks the decoder states against the line levels (see above).
  * Returns the number of events decoded (0 on timeout) or ZCFW_ERR_IO.
  */
 int zcfw_encoders_poll(zcfw_encoders *enc, int timeout_ms);
