@@ -7,10 +7,11 @@
  *
  * One line per sample: {"t":SECONDS,"zoom":V,...,"clamped":B,"zoom_count":C,
  * "zoom_illegal":I,"zoom_repeats":R,"zoom_resyncs":S,"zoom_homed":H,...,"full_reads":F}
- * (illegal/repeats/resyncs/full_reads non-zero: edges were lost, see gpio_encoders.h). --home zeroes an axis at its
- * index pulse (third line offset). --home-run tracks each axis's travel while the motors
- * are driven end to end and, on exit (Ctrl-C or --count), writes the end stops found as
- * an axis config. Exit 1 for a missing chip, a busy line or no permission.
+ * (illegal, repeats, resyncs or full_reads non-zero: edges were lost, see
+ * zcfw/gpio_encoders.h). --home zeroes an axis at its index pulse (third line offset).
+ * --home-run tracks each axis's travel while the motors are driven end to end and, on
+ * exit (Ctrl-C or --count), writes the end stops found as an axis config.
+ * Exit 1 for a missing chip, a busy line or no permission, 2 for usage errors.
  */
 #include <string.h>
 #include "zcfw/cli.h"
