@@ -138,6 +138,20 @@ int zcfw_source_open(zcfw_source *s, const zcfw_source_opts *o)
     if (o->axes_file != NULL &&
         (rc = zcfw_axes_load(o->axes_file, s->axis, s->has_axis, s->err, sizeof s->err)) != ZCFW_OK)
         return rc;
+    /* usage checks before any device is touched: norm needs end stops for every
+     * measured axis, --home an index line */
+    for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
+        int measured = o->port == NULL ? o->axis[a].enabled : (a < 2 || o->lens_iris);
+        if (measured && s->units == ZCFW_UNITS_NORM && !s->has_axis[a]) {
+            snprintf(s->err, sizeof s->err, "--units norm needs end stops for %s: give --axes FILE "
+                     "with a %s row", zcfw_axis_name(a), zcfw_axis_name(a));
+            return ZCFW_ERR_INVAL;
+        }
+    }
+    if (o->home && (o->port != NULL || !((o->axis[0].enabled && o->axis[0].index >= 0) ||
+                                         (o->axis[1].enabled && o->axis[1].index >= 0) ||
+                                         (o->axis[2].enabled && o->axis[2].index >= 0))))
+        return src_fail(s, ZCFW_ERR_INVAL, "--home needs an encoder index line (--zoom A,B,INDEX)");
     if (o->port != NULL) {
         rc = zcfw_visca_port_open(&s->lens, o->port, o->baud, o->address);
         if (rc != ZCFW_OK)
@@ -151,16 +165,6 @@ int zcfw_source_open(zcfw_source *s, const zcfw_source_opts *o)
         for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
             if (o->home && o->axis[a].enabled && o->axis[a].index >= 0)
                 zcfw_quad_arm_index(&s->enc.quad[a]);
-    }
-    /* norm needs end stops for every measured axis */
-    for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
-        int measured = s->kind == 1 ? o->axis[a].enabled : (a < 2 || o->lens_iris);
-        if (measured && s->units == ZCFW_UNITS_NORM && !s->has_axis[a]) {
-            snprintf(s->err, sizeof s->err, "--units norm needs end stops for %s: give --axes FILE "
-                     "with a %s row", zcfw_axis_name(a), zcfw_axis_name(a));
-            zcfw_source_close(s);
-            return ZCFW_ERR_INVAL;
-        }
     }
     return ZCFW_OK;
 }
