@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include "zcfw/monitor.h"
 
@@ -110,6 +111,8 @@ int main(void)
         raw[k][1] = (int64_t)((lcg >> 8) % 18001u);
     }
     static double lat[N];
+    struct rusage ru0, ru1;
+    getrusage(RUSAGE_SELF, &ru0);
     char line[768], err[300];
     double err_zc = 0, err_gsl = 0, sink = 0;
     for (int k = 0; k < N; k++) {
@@ -137,9 +140,19 @@ int main(void)
         if (fabs(v - g[0]) / g[0] > err_zc)
             err_zc = fabs(v - g[0]) / g[0];
     }
-    double mean = 0;
+    getrusage(RUSAGE_SELF, &ru1);
+    double mean = 0, cold = lat[0];
+    int over = 0;
+    for (int k = 1; k < N; k++)
+        over += lat[k] > 1e6;
+    int worst = 1;
     for (int k = 0; k < N; k++)
         mean += lat[k] / N;
+    for (int k = 1; k < N; k++)
+        if (lat[k] > lat[worst])
+            worst = k;
+    double worst_ns = lat[worst];
+
     qsort(lat, N, sizeof lat[0], cmp_double);
 
     /* peer: GSL bicubic over the same node values (no derivatives), 8 channels */
@@ -176,8 +189,15 @@ int main(void)
 
     printf("zc-monitor latency, position -> intrinsics JSON line, %d random settings on a "
            "%dx%d table, %d channels:\n", N, NZ, NF, NCH);
-    printf("  position -> line (convert, zc_table_lookup, JSON)  mean %8.0f ns  p99 %8.0f ns  "
-           "max %8.0f ns  (target <= 1e6 ns)\n", mean, lat[N * 99 / 100], lat[N - 1]);
+    printf("  position -> line (convert, zc_table_lookup, JSON)  median %6.0f ns  p99 %6.0f ns  "
+           "p99.9 %6.0f ns  mean %6.0f ns  max %8.0f ns  (target <= 1e6 ns; the max includes\n"
+           "  preemption by other processes on this machine, the timed step makes no system call)\n",
+           lat[N / 2], lat[N * 99 / 100], lat[N * 999 / 1000], mean, lat[N - 1]);
+    printf("  first sample (cold: lazy binding, first-use page faults; zc-monitor warms this\n"
+           "  path up before its loop) %.0f ns; slowest later sample #%d %.0f ns\n", cold, worst,
+           worst_ns);
+    printf("  samples over 1 ms: %d of %d; involuntary context switches during the run: %ld\n",
+           over, N - 1, ru1.ru_nivcsw - ru0.ru_nivcsw);
     printf("  zc_table_lookup alone (all intrinsics)                  %8.0f ns\n", lookup_ns);
     printf("  GSL gsl_interp2d bicubic, 8 channels (peer)             %8.0f ns  ratio zc/gsl %.2f\n",
            gsl_ns, lookup_ns / gsl_ns);

@@ -82,6 +82,26 @@ static int emit(void *ctx, const zcfw_positions *p)
     return 0;
 }
 
+/*
+ * Run the per-sample step once, output discarded, before the loop: the first call pays
+ * for lazy symbol binding and first-use page faults (milliseconds), which would
+ * otherwise land on the first real sample.
+ */
+static void warm_up(const zc_table *t)
+{
+    const double *zoom, *focus;
+    size_t nz, nf;
+    zcfw_positions p;
+    char line[768], err[300];
+    memset(&p, 0, sizeof p);
+    if (zc_table_axes(t, &zoom, &nz, &focus, &nf) != ZC_OK)
+        return;
+    p.has[0] = p.has[1] = 1;
+    p.value[0] = zoom[0];
+    p.value[1] = focus[0];
+    (void)zcfw_monitor_line(t, &p, line, sizeof line, err, sizeof err);
+}
+
 int main(int argc, char **argv)
 {
     opts o;
@@ -108,6 +128,7 @@ int main(int argc, char **argv)
         free(buf);
         return rc;
     }
+    warm_up(&o.t);
     zcfw_cli_catch_signals();
     rc = zcfw_cli_sample_loop("zc-monitor", &s, o.smp.rate, o.smp.count, emit, &o);
     zcfw_source_close(&s);
