@@ -7,6 +7,7 @@
 
 #include "zoomcal/status.h"
 #include "zoomcal/model.h"
+#include "zoomcal/remap.h"
 
 #define ZOOMCAL_VERSION_MAJOR 0
 #define ZOOMCAL_VERSION_MINOR 1

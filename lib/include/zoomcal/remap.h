@@ -1,0 +1,150 @@
+/*
+ * zoomcal image undistortion in bounded memory: observed (distorted) grey image -> ideal
+ * (distortion-free) image, band of rows by band of rows, with caller-owned working memory
+ * of O(output width) bytes. No heap, no stdio, no globals.
+ *
+ * Geometry (see zoomcal/model.h and ../shared/design/conventions.md)
+ *   Images are stored top row first: row j, column i of an image of height H is the pixel
+ *   o-xy point (x, y) = (i, (H - 1) - j), y up, pixel centres at integers.
+ *   An output pixel (u, v) of the output camera `dst_cam` (ideal, no distortion) views the
+ *   same ray as the ideal source pixel
+ *       xu = src.x0 + (src.fx / dst.fx) (u - dst.x0),   yu = src.y0 + (src.fy / dst.fy) (v - dst.y0)
+ *   (both cameras share the optical centre and orientation), whose observed position is
+ *       (x, y) = zc_distort_point(src, xu, yu)             (inverse of eq. 5-8's distortion).
+ *   The output pixel is the source image bilinearly sampled at (x, y); source pixels
+ *   outside the image count as the constant `outside`, so output pixels whose 2 x 2
+ *   neighbourhood lies partly outside blend towards it and those wholly outside equal it.
+ *
+ * Method
+ *   (x, y) is computed exactly (zc_distort_point) on a square grid of nodes every `step`
+ *   output pixels and interpolated bilinearly in between, in 16.16 fixed point, rounded to
+ *   1/256 pixel for the sampler. zc_remap_init chooses the largest step in
+ *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation error,
+ *   measured against zc_distort_point at the centre and edge midpoints of the grid cells
+ *   along the border of the output region and its centre (where the curvature of a
+ *   polynomial lens is largest), is at most ZC_REMAP_PROBE_TOL_PX; the total coordinate
+ *   error including the 1/256 rounding stays within 0.02 px (tests/lib/test_remap.c
+ *   measures it at every pixel). Only two rows of grid nodes are held in working memory.
+ *   Where the distortion cannot be inverted (zc_distort_point fails: the lens folds over,
+ *   far outside its image circle) a grid node is invalid and every output pixel of the
+ *   grid cells touching it gets the constant `outside`.
+ *
+ * Errors: every function returns ZC_OK or a negative ZC_ERR_*; on error nothing is written
+ * (neither the output image nor the plan, except as stated).
+ */
+#ifndef ZOOMCAL_REMAP_H
+#define ZOOMCAL_REMAP_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "zoomcal/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Pixel formats: one unsigned grey sample per pixel, native byte order. */
+#define ZC_PIXEL_U8 1  /* uint8_t, 0..255 */
+#define ZC_PIXEL_U16 2 /* uint16_t, 0..65535; pixel rows 2-byte aligned */
+
+/* Largest image side (source or full output image) in pixels. */
+#define ZC_REMAP_MAX_DIM 8192
+/* Grid steps tried by zc_remap_init, output pixels, powers of two. */
+#define ZC_REMAP_MAX_STEP 64
+#define ZC_REMAP_MIN_STEP 4
+/* Interpolation error allowed at the probe points, pixels (budget 0.02 px in all). */
+#define ZC_REMAP_PROBE_TOL_PX 0.01
+
+/* What to produce. All sizes in pixels; rows and columns in stored-image indices. */
+typedef struct zc_remap_config {
+    zc_intrinsics src_cam;        /* camera that took the observed image (full model) */
+    zc_intrinsics dst_cam;        /* ideal output camera: x0, y0, fx, fy used, distortion
+                                     and r0 ignored; pass src_cam for "same camera" */
+    size_t src_width, src_height; /* observed image, 1..ZC_REMAP_MAX_DIM */
+    size_t dst_width, dst_height; /* full output image, 1..ZC_REMAP_MAX_DIM: defines the
+                                     output o-xy (row j is y = dst_height - 1 - j) */
+    size_t roi_col, roi_row;      /* region of interest produced: top-left column and row */
+    size_t roi_width, roi_height; /* >= 1, inside the full output image */
+    int format;                   /* ZC_PIXEL_U8 or ZC_PIXEL_U16, source and output alike */
+    uint32_t outside;             /* value of source pixels outside the image (<= 255 for
+                                     U8, <= 65535 for U16) */
+} zc_remap_config;
+
+/*
+ * A remapping plan: filled by zc_remap_init, used by zc_remap_rows. Caller-owned; treat the
+ * fields as private. It points into the caller's working memory, which must outlive it.
+ */
+typedef struct zc_remap {
+    zc_remap_config cfg;
+    zc_real scale_x, scale_y; /* src.f / dst.f */
+    uint32_t *node_a;         /* grid nodes of the cell row above, interleaved (col, row) */
+    uint32_t *node_b;         /* ... and below */
+    size_t nodes;             /* grid nodes per row */
+    size_t loaded;            /* cell row whose nodes are in node_a/node_b, or SIZE_MAX */
+    unsigned step, shift;     /* grid step = 1 << shift, output pixels */
+    uint32_t ready;           /* ZC_REMAP_READY once initialised */
+} zc_remap;
+
+#define ZC_REMAP_READY 0x7a637270u
+
+/*
+ * Bytes of working memory zc_remap_init needs for an output region roi_width pixels wide:
+ * two rows of grid nodes at the smallest step, 16 * (roi_width / ZC_REMAP_MIN_STEP + 2)
+ * bytes (7.7 KB at 1920). Returns 0 when roi_width is 0 or above ZC_REMAP_MAX_DIM.
+ */
+size_t zc_remap_work_size(size_t roi_width);
+
+/*
+ * Validate cfg, choose the grid step (see Method above) and set up `plan` over `work`
+ * (at least zc_remap_work_size(cfg->roi_width) bytes, 4-byte aligned, owned by the caller
+ * for the plan's lifetime; it is overwritten). Evaluates the distortion at a few hundred
+ * points; the grid nodes themselves are computed by zc_remap_rows as it goes.
+ * Errors:
+ *   ZC_ERR_INVAL    NULL pointer; invalid src_cam (zc_intrinsics_check); dst_cam x0, y0, fx,
+ *                   fy not finite or fx, fy <= 0; a size 0 or > ZC_REMAP_MAX_DIM; the region
+ *                   not inside the output image; unknown format; `outside` out of range;
+ *                   work not 4-byte aligned.
+ *   ZC_ERR_NOSPACE  work_size < zc_remap_work_size(cfg->roi_width).
+ *   ZC_ERR_NOCONV   even at ZC_REMAP_MIN_STEP the interpolation error exceeds
+ *                   ZC_REMAP_PROBE_TOL_PX (distortion too strongly curved for the grid).
+ * On error *plan is not written.
+ */
+int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t work_size);
+
+/*
+ * Produce rows first_row .. first_row + n_rows - 1 of the region of interest (0 = its top
+ * row) into dst: pixel (column c, band row k) of the band at
+ * dst + k * dst_stride + c * bytes_per_pixel, c = 0 .. roi_width - 1. Bands may come in
+ * any order; consecutive bands reuse the grid nodes already computed (each node row is
+ * then computed once per frame).
+ *   src, src_size, src_stride: the whole observed image, src_width x src_height, top row
+ *       first, rows src_stride bytes apart; src_size bytes readable.
+ *   dst, dst_size, dst_stride: the band's output, dst_size bytes writable.
+ * Errors:
+ *   ZC_ERR_INVAL    NULL plan/src/dst or plan not initialised; the band not inside the
+ *                   region (n_rows == 0 included); a stride smaller than a row; for U16 a
+ *                   pointer or stride not 2-byte aligned.
+ *   ZC_ERR_NOSPACE  src_size < src_stride * (src_height - 1) + row bytes, or dst_size <
+ *                   dst_stride * (n_rows - 1) + row bytes.
+ * On error nothing is written to dst.
+ */
+int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_stride,
+                  size_t first_row, size_t n_rows, void *dst, size_t dst_size,
+                  size_t dst_stride);
+
+/*
+ * The source positions the sampler uses for row `row` of the region of interest, exactly
+ * as zc_remap_rows uses them (grid interpolation and 1/256 px rounding included), in the
+ * source's o-xy (pixels, y up): xy[2c], xy[2c + 1] for column c = 0 .. roi_width - 1.
+ * Pixels whose grid cell is invalid (see Method) get x = y = -2 * ZC_REMAP_MAX_DIM,
+ * outside every source image. For verification and for callers that sample themselves.
+ * Errors: ZC_ERR_INVAL for NULL, an uninitialised plan or row >= roi_height;
+ * ZC_ERR_NOSPACE when n_xy < 2 * roi_width. Nothing written on error.
+ */
+int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ZOOMCAL_REMAP_H */
