@@ -39,23 +39,68 @@ size_t zc_remap_work_size(size_t roi_width)
     return 2 * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
 }
 
+/* Ideal source pixel (o-xy) viewing the same ray as output position (oc, orow). */
+static void ideal_source(const zc_remap *p, zc_real oc, zc_real orow, zc_real *xu, zc_real *yu)
+{
+    const zc_intrinsics *s = &p->cfg.src_cam, *d = &p->cfg.dst_cam;
+    const zc_real v = (zc_real)(p->cfg.dst_height - 1) - orow;
+    *xu = s->x0 + p->scale_x * (oc - d->x0);
+    *yu = s->y0 + p->scale_y * (v - d->y0);
+}
+
 /*
  * Exact source position (column, row in stored-image indices) of output position
  * (oc, orow) (stored-image indices of the full output image, fractional allowed).
  */
 static int exact_source(const zc_remap *p, zc_real oc, zc_real orow, zc_real *col, zc_real *row)
 {
-    const zc_intrinsics *s = &p->cfg.src_cam, *d = &p->cfg.dst_cam;
-    const zc_real v = (zc_real)(p->cfg.dst_height - 1) - orow;
-    const zc_real xu = s->x0 + p->scale_x * (oc - d->x0);
-    const zc_real yu = s->y0 + p->scale_y * (v - d->y0);
-    zc_real x, y;
-    int st = zc_distort_point(s, xu, yu, &x, &y);
+    zc_real xu, yu, x, y;
+    int st;
+    ideal_source(p, oc, orow, &xu, &yu);
+    st = zc_distort_point(&p->cfg.src_cam, xu, yu, &x, &y);
     if (st != ZC_OK)
         return st;
     *col = x;
     *row = (zc_real)(p->cfg.src_height - 1) - y;
     return ZC_OK;
+}
+
+/*
+ * The observed pixel of ideal pixel (xu, yu), like zc_distort_point, but Newton on
+ * x - d(x) = xu is started at *x, *y: the previous grid node's solution moved by the ideal
+ * step, which along a row of nodes is within a pixel, so two or three steps (each one
+ * zc_distortion call) reach the tolerance where zc_distort_point's generic start needs
+ * more. Converged when the residual is below 1e-5 px (plus float rounding of the
+ * coordinates) with the mapping's Jacobian positive; otherwise zc_distort_point decides
+ * (and reports a fold). Returns its status.
+ */
+static int observed_warm(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y)
+{
+    const zc_real tol = ZC_C(1e-5) + 4 * ZC_EPS * (ZC_FABS(xu) + ZC_FABS(yu));
+    zc_real px = *x, py = *y;
+    int it;
+    for (it = 0; it < 6; it++) {
+        zc_real d[2], J[4], a, b, c, e, det, rx, ry;
+        if (zc_distortion(in, px, py, d, J) != ZC_OK)
+            break;
+        rx = px - d[0] - xu;
+        ry = py - d[1] - yu;
+        a = 1 - J[0];
+        b = -J[1];
+        c = -J[2];
+        e = 1 - J[3];
+        det = a * e - b * c;
+        if (!(det > 0))
+            break;
+        if (ZC_FABS(rx) <= tol && ZC_FABS(ry) <= tol) {
+            *x = px;
+            *y = py;
+            return ZC_OK;
+        }
+        px -= (e * rx - b * ry) / det;
+        py -= (a * ry - c * rx) / det;
+    }
+    return zc_distort_point(in, xu, yu, x, y);
 }
 
 /* 16.16 biased fixed point of a position component; 0 if out of range. */
@@ -68,18 +113,46 @@ static uint32_t fixed_of(zc_real c)
     return (uint32_t)(f + (int32_t)ZC_BIAS * 65536 + 128);
 }
 
-/* Grid node row k (of the region of interest) into node[0 .. 2*nodes-1]. */
+/*
+ * Grid node row k (of the region of interest) into node[0 .. 2*nodes-1]. The ideal
+ * positions of a node row are evenly spaced, so each node's Newton start is the linear
+ * extrapolation of the two before it (off by about step^2 |d''|, a few thousandths of a
+ * pixel), which converges in one step.
+ */
 static void node_row(const zc_remap *p, size_t k, uint32_t *node)
 {
     const zc_real orow = (zc_real)(p->cfg.roi_row + (k << p->shift));
+    const zc_real top = (zc_real)(p->cfg.src_height - 1);
+    zc_real x1 = 0, y1 = 0, x2 = 0, y2 = 0; /* the previous two solutions */
+    int have = 0;                           /* how many of them are valid and adjacent */
     size_t n;
     for (n = 0; n < p->nodes; n++) {
-        const zc_real oc = (zc_real)(p->cfg.roi_col + (n << p->shift));
-        zc_real col, row;
+        zc_real xu, yu, x, y;
         uint32_t fc = 0, fr = 0;
-        if (exact_source(p, oc, orow, &col, &row) == ZC_OK) {
-            fc = fixed_of(col);
-            fr = fixed_of(row);
+        ideal_source(p, (zc_real)(p->cfg.roi_col + (n << p->shift)), orow, &xu, &yu);
+        if (have == 2) {
+            x = 2 * x1 - x2;
+            y = 2 * y1 - y2;
+        } else if (have == 1) {
+            /* one neighbour: move it by the ideal step */
+            zc_real pxu, pyu;
+            ideal_source(p, (zc_real)(p->cfg.roi_col + ((n - 1) << p->shift)), orow, &pxu, &pyu);
+            x = x1 + (xu - pxu);
+            y = y1 + (yu - pyu);
+        } else {
+            x = xu;
+            y = yu;
+        }
+        if (observed_warm(&p->cfg.src_cam, xu, yu, &x, &y) == ZC_OK) {
+            fc = fixed_of(x);
+            fr = fixed_of(top - y);
+            x2 = x1;
+            y2 = y1;
+            x1 = x;
+            y1 = y;
+            have = have < 2 ? have + 1 : 2;
+        } else {
+            have = 0;
         }
         node[2 * n] = (fc != 0 && fr != 0) ? fc : ZC_NODE_INVALID;
         node[2 * n + 1] = (fc != 0 && fr != 0) ? fr : ZC_NODE_INVALID;
@@ -242,13 +315,16 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
 /* ------------------------------------------------------------------ rows */
 
 /*
- * One run of output pixels along a row within one grid cell: positions go linearly from
- * (x0, y0) at the run's first pixel towards (x1, y1) one cell step later; pixel i is at
- * ((x0 << shift) + i (x1 - x0)) >> shift. valid == 0: the cell has an invalid node.
+ * One run of output pixels along a row within one grid cell. Pixel i of the run is at
+ * (x0 + i dx, y0 + i dy) (biased fixed point, modulo 2^32): dx, dy are the cell's
+ * node-to-node differences divided by the step and rounded to 2^-16 px, so the position
+ * drifts from exact linear interpolation by at most step / 2 * 2^-16 < 0.0005 px.
+ * (xl, yl) is the run's last position. valid == 0: the cell has an invalid node.
  */
 typedef struct zc_run {
     size_t col, count;
-    uint32_t x0, y0, x1, y1;
+    uint32_t x0, y0, xl, yl;
+    int32_t dx, dy;
     int valid;
 } zc_run;
 
@@ -261,6 +337,13 @@ static uint32_t lerp_node(uint32_t a, uint32_t b, uint32_t t, unsigned shift)
     return (uint32_t)(((uint64_t)a * (s - t) + (uint64_t)b * t) >> shift);
 }
 
+/* (b - a) / 2^shift rounded to nearest, without shifting negative numbers. */
+static int32_t per_pixel(uint32_t a, uint32_t b, unsigned shift)
+{
+    const uint32_t half = (1u << shift) >> 1;
+    return b >= a ? (int32_t)((b - a + half) >> shift) : -(int32_t)((a - b + half) >> shift);
+}
+
 /* Split row `row` of the region into runs, one per grid cell, and hand them to fn. */
 static void walk_row(zc_remap *p, size_t row, run_fn fn, void *ctx)
 {
@@ -268,30 +351,31 @@ static void walk_row(zc_remap *p, size_t row, run_fn fn, void *ctx)
     const uint32_t t = (uint32_t)(row - (k << p->shift));
     size_t n;
     zc_run run;
-    uint32_t nx = 0, ny = 0;
-    int next_valid = 0;
+    uint32_t px = 0, py = 0;
+    int prev_valid = 0;
     load_cell_row(p, k);
     for (n = 0; n < p->nodes; n++) {
         const uint32_t *a = p->node_a + 2 * n, *b = p->node_b + 2 * n;
         const int valid = a[0] != ZC_NODE_INVALID && b[0] != ZC_NODE_INVALID;
         const uint32_t x = valid ? lerp_node(a[0], b[0], t, p->shift) : 0;
         const uint32_t y = valid ? lerp_node(a[1], b[1], t, p->shift) : 0;
-        if (n > 0) {
-            const size_t c0 = (n - 1) << p->shift;
+        const size_t c0 = n > 0 ? (n - 1) << p->shift : 0;
+        if (n > 0 && c0 < p->cfg.roi_width) {
             const size_t c1 = c0 + p->step;
             run.col = c0;
             run.count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
-            run.x0 = nx;
-            run.y0 = ny;
-            run.x1 = x;
-            run.y1 = y;
-            run.valid = next_valid && valid;
-            if (run.count > 0 && c0 < p->cfg.roi_width)
-                fn(p, &run, ctx);
+            run.valid = prev_valid && valid;
+            run.x0 = px;
+            run.y0 = py;
+            run.dx = run.valid ? per_pixel(px, x, p->shift) : 0;
+            run.dy = run.valid ? per_pixel(py, y, p->shift) : 0;
+            run.xl = px + (uint32_t)run.dx * (uint32_t)(run.count - 1);
+            run.yl = py + (uint32_t)run.dy * (uint32_t)(run.count - 1);
+            fn(p, &run, ctx);
         }
-        nx = x;
-        ny = y;
-        next_valid = valid;
+        px = x;
+        py = y;
+        prev_valid = valid;
     }
 }
 
@@ -301,12 +385,15 @@ static long pixel_index(uint32_t v)
     return (long)(v >> 16) - ZC_BIAS;
 }
 
-/* Whole run inside [0, W-2] x [0, H-2], so every 2 x 2 neighbourhood is in the image. */
+/*
+ * Whole run inside [0, W-2] x [0, H-2], so every 2 x 2 neighbourhood is in the image
+ * (positions along a run are monotone, so its ends bound it).
+ */
 static int run_inside(const zc_remap *p, const zc_run *r)
 {
     const long w = (long)p->cfg.src_width - 1, h = (long)p->cfg.src_height - 1;
-    const long x0 = pixel_index(r->x0), x1 = pixel_index(r->x1);
-    const long y0 = pixel_index(r->y0), y1 = pixel_index(r->y1);
+    const long x0 = pixel_index(r->x0), x1 = pixel_index(r->xl);
+    const long y0 = pixel_index(r->y0), y1 = pixel_index(r->yl);
     return x0 >= 0 && x0 < w && x1 >= 0 && x1 < w && y0 >= 0 && y0 < h && y1 >= 0 && y1 < h;
 }
 
@@ -317,56 +404,75 @@ typedef struct sample_ctx {
 } sample_ctx;
 
 /*
- * Bilinear sampling of one run, for one pixel type. Weights are 8-bit (1/256 px):
- * top = p00 (256 - fx) + p01 fx <= max * 2^8, out = (top (256 - fy) + bot fy + 2^15) >> 16,
- * which fits in 32 bits for 16-bit pixels (65535 * 2^16 + 2^15 < 2^32).
+ * Bilinear sampling of one run, for one pixel type T with accumulator ACC. Weights are
+ * 8-bit (1/256 px): top = (p00 << 8) + (p01 - p00) fx, in [0, max << 8];
+ * out = ((top << 8) + (bot - top) fy + 2^15) >> 16, up to 65535 * 2^16 for 16-bit pixels
+ * (hence a 64-bit ACC there; 32 bits suffice for 8-bit). Inside the image the bias is
+ * removed once per run, so the fast loop indexes with plain shifts.
  */
-#define ZC_DEFINE_SAMPLER(NAME, T)                                                          \
+#define ZC_DEFINE_SAMPLER(NAME, T, ACC, FAST)                                                   \
     static uint32_t NAME##_tap(const zc_remap *p, const sample_ctx *c, long x, long y)     \
     {                                                                                      \
         if (x < 0 || y < 0 || x >= (long)p->cfg.src_width || y >= (long)p->cfg.src_height) \
             return p->cfg.outside;                                                         \
         return ((const T *)(c->src + (size_t)y * c->src_stride))[x];                       \
     }                                                                                      \
+    static T NAME##_blend(int32_t p00, int32_t p01, int32_t p10, int32_t p11, int32_t fx,  \
+                          int32_t fy)                                                      \
+    {                                                                                      \
+        const int32_t top = (p00 << 8) + (p01 - p00) * fx;                                 \
+        const int32_t bot = (p10 << 8) + (p11 - p10) * fx;                                 \
+        return (T)((((ACC)top << 8) + (ACC)(bot - top) * fy + 32768) >> 16);               \
+    }                                                                                      \
     static void NAME(const zc_remap *p, const zc_run *r, void *vctx)                       \
     {                                                                                      \
         const sample_ctx *c = (const sample_ctx *)vctx;                                    \
         T *out = (T *)c->dst + r->col;                                                     \
-        const unsigned sh = p->shift;                                                      \
-        int64_t X = (int64_t)r->x0 << sh, Y = (int64_t)r->y0 << sh;                         \
-        const int64_t dX = (int64_t)r->x1 - (int64_t)r->x0;                                \
-        const int64_t dY = (int64_t)r->y1 - (int64_t)r->y0;                                \
+        const uint32_t dx = (uint32_t)r->dx, dy = (uint32_t)r->dy;                         \
+        const size_t count = r->count; /* locals: out may alias nothing, but say so */      \
+        uint32_t xv = r->x0, yv = r->y0;                                                   \
         size_t i;                                                                          \
         if (!r->valid) {                                                                   \
             for (i = 0; i < r->count; i++)                                                 \
                 out[i] = (T)p->cfg.outside;                                                \
         } else if (run_inside(p, r)) {                                                     \
-            for (i = 0; i < r->count; i++, X += dX, Y += dY) {                             \
-                const uint32_t xv = (uint32_t)(X >> sh), yv = (uint32_t)(Y >> sh);         \
-                const uint32_t fx = (xv >> 8) & 255, fy = (yv >> 8) & 255;                 \
-                const T *r0 = (const T *)(c->src + (size_t)pixel_index(yv) * c->src_stride) + \
-                              pixel_index(xv);                                             \
-                const T *r1 = (const T *)((const unsigned char *)r0 + c->src_stride);     \
-                const uint32_t top = r0[0] * (256 - fx) + r0[1] * fx;                      \
-                const uint32_t bot = r1[0] * (256 - fx) + r1[1] * fx;                      \
-                out[i] = (T)((top * (256 - fy) + bot * fy + 32768) >> 16);                 \
+            const unsigned char *src = c->src;                                             \
+            const size_t stride = c->src_stride;                                           \
+            xv -= (uint32_t)ZC_BIAS << 16;                                                 \
+            yv -= (uint32_t)ZC_BIAS << 16;                                                 \
+            for (i = 0; i < count; i++, xv += dx, yv += dy) {                              \
+                const T *r0 = (const T *)(src + (yv >> 16) * stride) + (xv >> 16);         \
+                const T *r1 = (const T *)((const unsigned char *)r0 + stride);             \
+                out[i] = FAST(r0, r1, (xv >> 8) & 255, (yv >> 8) & 255);                   \
             }                                                                              \
         } else {                                                                           \
-            for (i = 0; i < r->count; i++, X += dX, Y += dY) {                             \
-                const uint32_t xv = (uint32_t)(X >> sh), yv = (uint32_t)(Y >> sh);         \
-                const uint32_t fx = (xv >> 8) & 255, fy = (yv >> 8) & 255;                 \
+            for (i = 0; i < r->count; i++, xv += dx, yv += dy) {                           \
                 const long ix = pixel_index(xv), iy = pixel_index(yv);                     \
-                const uint32_t top = NAME##_tap(p, c, ix, iy) * (256 - fx) +               \
-                                     NAME##_tap(p, c, ix + 1, iy) * fx;                    \
-                const uint32_t bot = NAME##_tap(p, c, ix, iy + 1) * (256 - fx) +           \
-                                     NAME##_tap(p, c, ix + 1, iy + 1) * fx;                \
-                out[i] = (T)((top * (256 - fy) + bot * fy + 32768) >> 16);                 \
+                out[i] = NAME##_blend(                                                     \
+                    (int32_t)NAME##_tap(p, c, ix, iy), (int32_t)NAME##_tap(p, c, ix + 1, iy), \
+                    (int32_t)NAME##_tap(p, c, ix, iy + 1),                                 \
+                    (int32_t)NAME##_tap(p, c, ix + 1, iy + 1), (int32_t)((xv >> 8) & 255), \
+                    (int32_t)((yv >> 8) & 255));                                           \
             }                                                                              \
         }                                                                                  \
     }
 
-ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t)
-ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t)
+/*
+ * Fast 8-bit blend: both rows in one 32-bit multiply pair, top in the low and bottom in
+ * the high 16 bits (each p (256 - fx) + q fx <= 255 * 256 < 2^16, so no carry crosses).
+ */
+static uint8_t blend_u8_pair(const uint8_t *r0, const uint8_t *r1, uint32_t fx, uint32_t fy)
+{
+    const uint32_t left = r0[0] | ((uint32_t)r1[0] << 16), right = r0[1] | ((uint32_t)r1[1] << 16);
+    const uint32_t rows = left * (256 - fx) + right * fx;
+    return (uint8_t)(((rows & 0xffff) * (256 - fy) + (rows >> 16) * fy + 32768) >> 16);
+}
+
+#define ZC_BLEND_U16(r0, r1, fx, fy) \
+    sample_run_u16_blend(r0[0], r0[1], r1[0], r1[1], (int32_t)(fx), (int32_t)(fy))
+
+ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t, blend_u8_pair)
+ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t, ZC_BLEND_U16)
 
 /* Bytes needed to hold `rows` rows of `row_bytes` with the given stride; 0 on overflow. */
 static size_t span_bytes(size_t rows, size_t stride, size_t row_bytes)
@@ -425,17 +531,14 @@ typedef struct coords_ctx {
 static void coords_run(const zc_remap *p, const zc_run *r, void *vctx)
 {
     const coords_ctx *c = (const coords_ctx *)vctx;
-    const unsigned sh = p->shift;
-    int64_t X = (int64_t)r->x0 << sh, Y = (int64_t)r->y0 << sh;
-    const int64_t dX = (int64_t)r->x1 - (int64_t)r->x0, dY = (int64_t)r->y1 - (int64_t)r->y0;
     const zc_real top = (zc_real)(p->cfg.src_height - 1);
+    uint32_t xv = r->x0, yv = r->y0;
     size_t i;
-    for (i = 0; i < r->count; i++, X += dX, Y += dY) {
+    for (i = 0; i < r->count; i++, xv += (uint32_t)r->dx, yv += (uint32_t)r->dy) {
         zc_real *o = c->xy + 2 * (r->col + i);
         if (!r->valid) {
             o[0] = o[1] = -2 * (zc_real)ZC_REMAP_MAX_DIM;
         } else {
-            const uint32_t xv = (uint32_t)(X >> sh), yv = (uint32_t)(Y >> sh);
             o[0] = (zc_real)(xv >> 8) / 256 - ZC_BIAS;
             o[1] = top - ((zc_real)(yv >> 8) / 256 - ZC_BIAS);
         }
