@@ -176,7 +176,7 @@ Ours run_ours(const zc_intrinsics &c, const cv::Mat &src, cv::Mat &dst, int reps
     cfg.outside = 0;
     Ours o;
     o.work_bytes = zc_remap_work_size(w);
-    std::vector<uint32_t> work(o.work_bytes / 4 + 1);
+    std::vector<uint64_t> work(o.work_bytes / 8 + 1);
     zc_remap plan;
     dst.create(h, w, CV_8UC1);
     const size_t src_size = src.step * h, dst_size = dst.step * h;

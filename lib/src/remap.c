@@ -5,8 +5,8 @@
  *   v = (c + ZC_BIAS) * 2^16 + 128,   |c| < ZC_COORD_LIMIT,
  * so every value is positive (no shifts of negative numbers), and truncating v to 1/256 px
  * (v >> 8) rounds c to the nearest 1/256 px: the sampler's column is v >> 16 - ZC_BIAS and
- * its weight (v >> 8) & 255. Between grid nodes positions are interpolated exactly in
- * 64-bit integers (the grid step is a power of two).
+ * its weight (v >> 8) & 255. Along a run positions are stepped in 64-bit units of
+ * 2^-32 px (v << 16) by exact forward differences (the step is a power of two).
  */
 #include <stdint.h>
 #include "zoomcal/remap.h"
@@ -15,8 +15,16 @@
 #define ZC_BIAS 16384                       /* pixels added before conversion */
 #define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
 #define ZC_NODE_INVALID UINT32_C(0xffffffff)
-#define ZC_PROBES_PER_LINE 16               /* probe cells along each border and diagonal */
-#define ZC_CELL_UNKNOWN ZC_C(1e30)          /* cell_error: interior point not invertible */
+#define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
+#define ZC_PROBE_ROWS 5                     /* cell rows probed per step tried */
+#define ZC_PROBE_CELLS 16                   /* cells probed per row, spread, ends included */
+
+/* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
+#if defined(__GNUC__)
+#define ZC_NOINLINE __attribute__((noinline))
+#else
+#define ZC_NOINLINE
+#endif
 
 static size_t bytes_per_pixel(int format)
 {
@@ -31,12 +39,19 @@ static size_t cells_for(size_t n, unsigned shift)
     return c == 0 ? 1 : c;
 }
 
+/* The plan lives at the start of the working memory while zc_remap_init builds it. */
+static size_t plan_bytes(void)
+{
+    return (sizeof(zc_remap) + 7) & ~(size_t)7;
+}
+
 size_t zc_remap_work_size(size_t roi_width)
 {
     if (roi_width == 0 || roi_width > ZC_REMAP_MAX_DIM)
         return 0;
-    /* two node rows, (cells + 1) nodes of two uint32 each, at the smallest step */
-    return 2 * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
+    /* ZC_SLOTS node rows, (cells + 1) nodes of two uint32 each, at the smallest step */
+    return plan_bytes() +
+           ZC_SLOTS * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
 }
 
 /* Ideal source pixel (o-xy) viewing the same ray as output position (oc, orow). */
@@ -159,58 +174,239 @@ static void node_row(const zc_remap *p, size_t k, uint32_t *node)
     }
 }
 
-/* Make node_a / node_b hold the nodes above and below cell row k. */
+/* The slot holding node row r, or NULL. */
+static const uint32_t *held_row(const zc_remap *p, size_t r)
+{
+    int i;
+    for (i = 0; i < ZC_SLOTS; i++)
+        if (p->slot_row[i] == r)
+            return p->slot[i];
+    return NULL;
+}
+
+/* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k. */
 static void load_cell_row(zc_remap *p, size_t k)
 {
-    if (p->loaded == k)
-        return;
-    if (p->loaded != SIZE_MAX && p->loaded + 1 == k) {
-        uint32_t *t = p->node_a;
-        p->node_a = p->node_b;
-        p->node_b = t;
-    } else {
-        node_row(p, k, p->node_a);
+    const size_t lo = k > 0 ? k - 1 : 0;
+    const size_t hi = k + 2 < p->node_rows ? k + 2 : p->node_rows - 1;
+    size_t r;
+    for (r = lo; r <= hi; r++) {
+        int i;
+        if (held_row(p, r) != NULL)
+            continue;
+        for (i = 0; i < ZC_SLOTS; i++) /* a slot not needed now: exists, 4 rows at most */
+            if (p->slot_row[i] == SIZE_MAX || p->slot_row[i] < lo || p->slot_row[i] > hi)
+                break;
+        node_row(p, r, p->slot[i]);
+        p->slot_row[i] = r;
     }
-    node_row(p, k + 1, p->node_b);
-    p->loaded = k;
+}
+
+/* ------------------------------------------------------------------ runs */
+
+/*
+ * Position of pixel i along a run: x(i) = x(0) + i dx + i(i-1)/2 ddx, in 2^-32 px
+ * (biased), stepped by forward differences; likewise y.
+ */
+typedef struct zc_stepper {
+    int64_t x, dx, ddx, y, dy, ddy;
+} zc_stepper;
+
+static void step_once(zc_stepper *s)
+{
+    s->x += s->dx;
+    s->dx += s->ddx;
+    s->y += s->dy;
+    s->dy += s->ddy;
+}
+
+/*
+ * One run of output pixels along a row within one grid cell. valid == 0: the cell has an
+ * invalid node (or positions beyond the coordinate limits); inside != 0: every 2 x 2
+ * neighbourhood sampled lies in the source.
+ */
+typedef struct zc_run {
+    size_t col, count;
+    zc_stepper at;
+    int valid, inside;
+} zc_run;
+
+typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
+
+/* A node's value on the current output row: one coordinate per call. */
+typedef struct zc_vnode {
+    uint32_t x, y;
+    int valid;
+} zc_vnode;
+
+static int node_valid(const uint32_t *row, size_t n)
+{
+    return row != NULL && row[2 * n] != ZC_NODE_INVALID;
+}
+
+/* Sum of the second differences at both ends of an interval (a, b), with neighbours am
+   before a and bp after b when they exist: 2x the one there is, 0 without either. */
+static int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b, int64_t bp, int have_bp)
+{
+    const int64_t lo = am - 2 * a + b, hi = a - 2 * b + bp;
+    if (have_am && have_bp)
+        return lo + hi;
+    if (have_am)
+        return 2 * lo;
+    return have_bp ? 2 * hi : 0;
+}
+
+/*
+ * Value of node column n at row t (0 .. step-1) of the cell row between node rows A and B
+ * (am above A, bp below B, NULL where absent), one coordinate c (0: column, 1: row):
+ *   v = ((h - t) A + t B) / h - t (h - t) S2 / (4 h^2),   S2 = curvature2(...)
+ * exact for quadratics in the row direction. Returns 0 when out of range.
+ */
+static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
+                    const uint32_t *bp, size_t n, int c, uint32_t t, unsigned shift,
+                    uint32_t *out)
+{
+    const int64_t h = (int64_t)1 << shift;
+    const int64_t A = a[2 * n + c], B = b[2 * n + c];
+    const int64_t S2 = curvature2(node_valid(am, n) ? am[2 * n + c] : 0, node_valid(am, n), A, B,
+                                  node_valid(bp, n) ? bp[2 * n + c] : 0, node_valid(bp, n));
+    const int64_t num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
+    if (num < 0 || (num >> (2 * shift)) >= (int64_t)ZC_NODE_INVALID)
+        return 0;
+    *out = (uint32_t)(num >> (2 * shift));
+    return 1;
+}
+
+static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
+{
+    zc_vnode v = {0, 0, 0};
+    if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n))
+        v.valid = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x) &&
+                  vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y);
+    return v;
+}
+
+/*
+ * Forward differences of x(i) = P0 + i (P1 - P0)/h - i (h - i) S2 / (4 h^2) in 2^-32 px:
+ *   x(0) = P0 2^16,  dx = ((P1 - P0) 4h - (h - 1) S2) 2^(14 - 2 shift),
+ *   ddx = S2 2^(15 - 2 shift)                       (exact: shift <= 6)
+ * and the bounds of x over the cell: the chord's ends widened by |S2| / 16 (the largest
+ * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range.
+ */
+static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, int64_t *dx,
+                      int64_t *ddx, int64_t *lo, int64_t *hi)
+{
+    const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
+    const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
+    const int64_t S2 = curvature2(c ? w[0].y : w[0].x, w[0].valid, P0, P1,
+                                  c ? w[3].y : w[3].x, w[3].valid);
+    const int64_t bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
+    *x0 = P0 * 65536;
+    *dx = ((P1 - P0) * 4 * h - (h - 1) * S2) * m;
+    *ddx = S2 * 2 * m;
+    *lo = (P0 < P1 ? P0 : P1) - bulge;
+    *hi = (P0 < P1 ? P1 : P0) + bulge;
+    return *lo >= ((int64_t)1 << 16) && *hi < (int64_t)ZC_NODE_INVALID - ((int64_t)1 << 16);
+}
+
+/* Fill a run for cell n from the node window w = P(n-1), P(n), P(n+1), P(n+2). */
+static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, zc_run *run)
+{
+    const int64_t x_min = (int64_t)ZC_BIAS << 16;
+    const int64_t x_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_width - 1) << 16;
+    const int64_t y_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_height - 1) << 16;
+    const size_t c0 = n << p->shift, c1 = c0 + p->step;
+    int64_t xlo, xhi, ylo, yhi;
+    run->col = c0;
+    run->count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
+    run->valid = w[1].valid && w[2].valid &&
+                 horizontal(w, 0, p->shift, &run->at.x, &run->at.dx, &run->at.ddx, &xlo, &xhi) &&
+                 horizontal(w, 1, p->shift, &run->at.y, &run->at.dy, &run->at.ddy, &ylo, &yhi);
+    run->inside = run->valid && xlo >= x_min && xhi < x_end && ylo >= x_min && yhi < y_end;
+}
+
+/* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
+static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
+{
+    rows[0] = k > 0 ? held_row(p, k - 1) : NULL;
+    rows[1] = held_row(p, k);
+    rows[2] = held_row(p, k + 1);
+    rows[3] = held_row(p, k + 2);
+}
+
+/*
+ * Split row `row` of the region (its cell row loaded) into runs, one per grid cell, and
+ * hand them to fn. A window of four nodes slides along the row for the curvature terms.
+ */
+static void walk_row(const zc_remap *p, size_t row, run_fn fn, void *ctx)
+{
+    const size_t k = row >> p->shift;
+    const uint32_t t = (uint32_t)(row - (k << p->shift));
+    const uint32_t *rows[4];
+    const size_t cells = p->nodes - 1;
+    zc_vnode w[4];
+    zc_run run;
+    size_t n;
+    cell_row_nodes(p, k, rows);
+    w[0] = vnode(p, rows, (size_t)-1, t); /* no node before the first: invalid */
+    w[1] = vnode(p, rows, 0, t);
+    w[2] = vnode(p, rows, 1, t);
+    w[3] = vnode(p, rows, 2, t);
+    for (n = 0; n < cells && (n << p->shift) < p->cfg.roi_width; n++) {
+        make_run(p, w, n, &run);
+        fn(p, &run, ctx);
+        w[0] = w[1];
+        w[1] = w[2];
+        w[2] = w[3];
+        w[3] = vnode(p, rows, n + 3, t);
+    }
+}
+
+/* Source pixel index of a position's fixed-point value (may be negative). */
+static long pixel_index(uint32_t v)
+{
+    return (long)(v >> 16) - ZC_BIAS;
 }
 
 /* ------------------------------------------------------------------ step choice */
 
-typedef struct probe_point {
-    zc_real col, row;
-} probe_point;
-
 /*
- * Interpolation error of grid cell (n, k) at step 1 << shift: the largest distance between
- * the exact position and the bilinear one at the cell centre and at the midpoints of its
- * top and left edges (where a bilinear cell's error peaks). Returns a negative value when
- * the model cannot be evaluated at a corner (the cell is then filled with the constant,
- * its accuracy does not matter), and ZC_CELL_UNKNOWN when only an interior point fails
- * (the cell straddles a fold of the lens: a finer grid is tried first).
+ * Largest distance between the interpolated and the exact position at the probe points of
+ * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
+ * step/4 and 3 step/4 (where the third-order error left by the curvature correction
+ * peaks), the centre on the middle row. The run is built as walk_row builds it. Returns
+ * a negative value if the model is not invertible at a probe point of a valid cell, or is
+ * invertible at one of a cell with an invalid node (both: the cell straddles a fold).
  */
-static zc_real cell_error(const zc_remap *p, unsigned shift, size_t n, size_t k)
+static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
 {
-    const zc_real s = (zc_real)((size_t)1 << shift);
-    const zc_real c0 = (zc_real)p->cfg.roi_col + (zc_real)n * s;
-    const zc_real r0 = (zc_real)p->cfg.roi_row + (zc_real)k * s;
-    static const zc_real at[7][2] = {{0, 0}, {1, 0}, {0, 1}, {1, 1},
-                                     {ZC_C(0.5), ZC_C(0.5)}, {ZC_C(0.5), 0}, {0, ZC_C(0.5)}};
-    probe_point q[7];
+    const size_t k = row >> p->shift, q = p->step / 4;
+    const uint32_t t = (uint32_t)(row - (k << p->shift));
+    const uint32_t *rows[4];
+    zc_vnode w[4];
+    zc_run r;
+    size_t i;
     zc_real worst = 0;
-    int i;
-    for (i = 0; i < 7; i++)
-        if (exact_source(p, c0 + at[i][0] * s, r0 + at[i][1] * s, &q[i].col, &q[i].row) != ZC_OK)
-            return i < 4 ? -1 : ZC_CELL_UNKNOWN;
-    for (i = 4; i < 7; i++) {
-        /* bilinear weights of the probe point from its offsets in the cell */
-        const zc_real u = at[i][0], v = at[i][1];
-        const zc_real w00 = (1 - u) * (1 - v), w10 = u * (1 - v), w01 = (1 - u) * v, w11 = u * v;
-        const zc_real ec = w00 * q[0].col + w10 * q[1].col + w01 * q[2].col + w11 * q[3].col -
-                           q[i].col;
-        const zc_real er = w00 * q[0].row + w10 * q[1].row + w01 * q[2].row + w11 * q[3].row -
-                           q[i].row;
-        const zc_real e = ZC_SQRT(ec * ec + er * er);
+    cell_row_nodes(p, k, rows);
+    for (i = 0; i < 4; i++)
+        w[i] = vnode(p, rows, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
+    make_run(p, w, n, &r);
+    for (i = 0; i < r.count; i++, step_once(&r.at)) {
+        zc_real col, row_e, ec, er, e;
+        int st;
+        if (t == 2 * q ? i != 2 * q : (i != q && i != 3 * q))
+            continue;
+        st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
+                          &col, &row_e);
+        /* a cell with an invalid node is filled with the constant: fine where the model is
+           not invertible either, not where it is (a finer grid keeps those pixels) */
+        if (!r.valid)
+            return st == ZC_OK ? -1 : 0;
+        if (st != ZC_OK)
+            return -1;
+        ec = (zc_real)((uint32_t)(r.at.x >> 16) >> 8) / 256 - ZC_BIAS - col;
+        er = (zc_real)((uint32_t)(r.at.y >> 16) >> 8) / 256 - ZC_BIAS - row_e;
+        e = ZC_SQRT(ec * ec + er * er);
         if (e > worst)
             worst = e;
     }
@@ -218,25 +414,39 @@ static zc_real cell_error(const zc_remap *p, unsigned shift, size_t n, size_t k)
 }
 
 /*
- * Does the step 1 << shift keep the probed interpolation error within tolerance? Cells
- * straddling a fold count as failing unless `last` (the smallest step: accepted there, as
- * the fold lies outside the lens's image circle and so, in practice, outside the source).
+ * Does the step 1 << shift keep the interpolation error within tolerance at the probe
+ * points of ZC_PROBE_CELLS spread cells (both ends included) of ZC_PROBE_ROWS spread cell
+ * rows (first and last included)? Uses the real interpolation over the plan's own slots.
+ * Cells straddling a fold count as failing unless `last` (the smallest step: accepted
+ * there, as the fold lies outside the lens's image circle and so, in practice, outside
+ * the source; at most one such cell's width next to the fold becomes the constant).
  */
-static int step_is_fine(const zc_remap *p, unsigned shift, int last)
+static int step_is_fine(zc_remap *p, unsigned shift, int last)
 {
-    const size_t cx = cells_for(p->cfg.roi_width, shift), cy = cells_for(p->cfg.roi_height, shift);
-    const size_t line = ZC_PROBES_PER_LINE;
-    size_t i;
-    for (i = 0; i <= line; i++) {
-        /* i-th of line+1 evenly spread cells along the edges and the two diagonals */
-        const size_t n = (cx - 1) * i / line, k = (cy - 1) * i / line;
-        const size_t cells[6][2] = {{n, 0}, {n, cy - 1}, {0, k}, {cx - 1, k}, {n, k},
-                                    {n, cy - 1 - k}};
-        int j;
-        for (j = 0; j < 6; j++) {
-            const zc_real e = cell_error(p, shift, cells[j][0], cells[j][1]);
-            if (e > (zc_real)ZC_REMAP_PROBE_TOL_PX && !(last && e == ZC_CELL_UNKNOWN))
-                return 0;
+    const size_t cy = cells_for(p->cfg.roi_height, shift);
+    size_t cells, j, i, n;
+    p->shift = shift;
+    p->step = 1u << shift;
+    p->nodes = cells_for(p->cfg.roi_width, shift) + 1;
+    p->node_rows = cy + 1;
+    cells = p->nodes - 1;
+    for (i = 0; i < ZC_SLOTS; i++) {
+        p->slot[i] = (uint32_t *)((unsigned char *)p + plan_bytes()) + i * 2 * p->nodes;
+        p->slot_row[i] = SIZE_MAX;
+    }
+    for (j = 0; j < ZC_PROBE_ROWS; j++) {
+        const size_t k = (cy - 1) * j / (ZC_PROBE_ROWS - 1);
+        load_cell_row(p, k);
+        for (i = 1; i <= 3; i++) {
+            const size_t row = (k << shift) + i * (p->step / 4);
+            for (n = 0; n < cells && row < p->cfg.roi_height; n++) {
+                zc_real e;
+                if (n % (cells / ZC_PROBE_CELLS + 1) != 0 && n + 1 != cells)
+                    continue;
+                e = probe_cell(p, row, n);
+                if (e > (zc_real)ZC_REMAP_PROBE_TOL_PX || (e < 0 && !last))
+                    return 0;
+            }
         }
     }
     return 1;
@@ -281,121 +491,34 @@ static int config_ok(const zc_remap_config *c)
 
 int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t work_size)
 {
-    zc_remap p;
+    zc_remap *p = (zc_remap *)work; /* built in place, copied to *plan when complete */
+    const unsigned min_shift = log2_of(ZC_REMAP_MIN_STEP);
     unsigned shift;
     if (plan == NULL || cfg == NULL || work == NULL || !config_ok(cfg))
         return ZC_ERR_INVAL;
-    if (((uintptr_t)work & 3) != 0)
+    if (((uintptr_t)work & 7) != 0)
         return ZC_ERR_INVAL;
     if (work_size < zc_remap_work_size(cfg->roi_width))
         return ZC_ERR_NOSPACE;
-    p.cfg = *cfg;
-    p.scale_x = cfg->src_cam.fx / cfg->dst_cam.fx;
-    p.scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
-    if (!ZC_FINITE(p.scale_x) || !ZC_FINITE(p.scale_y) || !(p.scale_x > 0) || !(p.scale_y > 0))
+    if (!ZC_FINITE(cfg->src_cam.fx / cfg->dst_cam.fx) || !ZC_FINITE(cfg->src_cam.fy / cfg->dst_cam.fy) ||
+        !(cfg->src_cam.fx / cfg->dst_cam.fx > 0) || !(cfg->src_cam.fy / cfg->dst_cam.fy > 0))
         return ZC_ERR_INVAL;
+    p->cfg = *cfg;
+    p->scale_x = cfg->src_cam.fx / cfg->dst_cam.fx;
+    p->scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
+    p->ready = 0;
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
-        const int last = shift == log2_of(ZC_REMAP_MIN_STEP);
-        if (step_is_fine(&p, shift, last))
+        if (step_is_fine(p, shift, shift == min_shift))
             break;
-        if (last)
+        if (shift == min_shift)
             return ZC_ERR_NOCONV;
     }
-    p.shift = shift;
-    p.step = 1u << shift;
-    p.nodes = cells_for(cfg->roi_width, shift) + 1;
-    p.node_a = (uint32_t *)work;
-    p.node_b = p.node_a + 2 * p.nodes;
-    p.loaded = SIZE_MAX;
-    p.ready = ZC_REMAP_READY;
-    *plan = p;
+    p->ready = ZC_REMAP_READY;
+    *plan = *p; /* its slots point into work, after the copy built there */
     return ZC_OK;
 }
 
 /* ------------------------------------------------------------------ rows */
-
-/*
- * One run of output pixels along a row within one grid cell. Pixel i of the run is at
- * (x0 + i dx, y0 + i dy) (biased fixed point, modulo 2^32): dx, dy are the cell's
- * node-to-node differences divided by the step and rounded to 2^-16 px, so the position
- * drifts from exact linear interpolation by at most step / 2 * 2^-16 < 0.0005 px.
- * (xl, yl) is the run's last position. valid == 0: the cell has an invalid node.
- */
-typedef struct zc_run {
-    size_t col, count;
-    uint32_t x0, y0, xl, yl;
-    int32_t dx, dy;
-    int valid;
-} zc_run;
-
-typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
-
-/* Node value of row position t (0 .. step-1) between cell-row nodes a and b. */
-static uint32_t lerp_node(uint32_t a, uint32_t b, uint32_t t, unsigned shift)
-{
-    const uint64_t s = (uint64_t)1 << shift;
-    return (uint32_t)(((uint64_t)a * (s - t) + (uint64_t)b * t) >> shift);
-}
-
-/* (b - a) / 2^shift rounded to nearest, without shifting negative numbers. */
-static int32_t per_pixel(uint32_t a, uint32_t b, unsigned shift)
-{
-    const uint32_t half = (1u << shift) >> 1;
-    return b >= a ? (int32_t)((b - a + half) >> shift) : -(int32_t)((a - b + half) >> shift);
-}
-
-/* Split row `row` of the region into runs, one per grid cell, and hand them to fn. */
-static void walk_row(zc_remap *p, size_t row, run_fn fn, void *ctx)
-{
-    const size_t k = row >> p->shift;
-    const uint32_t t = (uint32_t)(row - (k << p->shift));
-    size_t n;
-    zc_run run;
-    uint32_t px = 0, py = 0;
-    int prev_valid = 0;
-    load_cell_row(p, k);
-    for (n = 0; n < p->nodes; n++) {
-        const uint32_t *a = p->node_a + 2 * n, *b = p->node_b + 2 * n;
-        const int valid = a[0] != ZC_NODE_INVALID && b[0] != ZC_NODE_INVALID;
-        const uint32_t x = valid ? lerp_node(a[0], b[0], t, p->shift) : 0;
-        const uint32_t y = valid ? lerp_node(a[1], b[1], t, p->shift) : 0;
-        const size_t c0 = n > 0 ? (n - 1) << p->shift : 0;
-        if (n > 0 && c0 < p->cfg.roi_width) {
-            const size_t c1 = c0 + p->step;
-            run.col = c0;
-            run.count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
-            run.valid = prev_valid && valid;
-            run.x0 = px;
-            run.y0 = py;
-            run.dx = run.valid ? per_pixel(px, x, p->shift) : 0;
-            run.dy = run.valid ? per_pixel(py, y, p->shift) : 0;
-            run.xl = px + (uint32_t)run.dx * (uint32_t)(run.count - 1);
-            run.yl = py + (uint32_t)run.dy * (uint32_t)(run.count - 1);
-            fn(p, &run, ctx);
-        }
-        px = x;
-        py = y;
-        prev_valid = valid;
-    }
-}
-
-/* Source pixel index of a position's fixed-point value (may be negative). */
-static long pixel_index(uint32_t v)
-{
-    return (long)(v >> 16) - ZC_BIAS;
-}
-
-/*
- * Whole run inside [0, W-2] x [0, H-2], so every 2 x 2 neighbourhood is in the image
- * (positions along a run are monotone, so its ends bound it).
- */
-static int run_inside(const zc_remap *p, const zc_run *r)
-{
-    const long w = (long)p->cfg.src_width - 1, h = (long)p->cfg.src_height - 1;
-    const long x0 = pixel_index(r->x0), x1 = pixel_index(r->xl);
-    const long y0 = pixel_index(r->y0), y1 = pixel_index(r->yl);
-    return x0 >= 0 && x0 < w && x1 >= 0 && x1 < w && y0 >= 0 && y0 < h && y1 >= 0 && y1 < h;
-}
 
 typedef struct sample_ctx {
     const unsigned char *src;
@@ -410,7 +533,7 @@ typedef struct sample_ctx {
  * (hence a 64-bit ACC there; 32 bits suffice for 8-bit). Inside the image the bias is
  * removed once per run, so the fast loop indexes with plain shifts.
  */
-#define ZC_DEFINE_SAMPLER(NAME, T, ACC, FAST)                                                   \
+#define ZC_DEFINE_SAMPLER(NAME, T, ACC)                                                     \
     static uint32_t NAME##_tap(const zc_remap *p, const sample_ctx *c, long x, long y)     \
     {                                                                                      \
         if (x < 0 || y < 0 || x >= (long)p->cfg.src_width || y >= (long)p->cfg.src_height) \
@@ -428,25 +551,27 @@ typedef struct sample_ctx {
     {                                                                                      \
         const sample_ctx *c = (const sample_ctx *)vctx;                                    \
         T *out = (T *)c->dst + r->col;                                                     \
-        const uint32_t dx = (uint32_t)r->dx, dy = (uint32_t)r->dy;                         \
-        const size_t count = r->count; /* locals: out may alias nothing, but say so */      \
-        uint32_t xv = r->x0, yv = r->y0;                                                   \
+        const size_t count = r->count;                                                     \
+        zc_stepper s = r->at;                                                              \
         size_t i;                                                                          \
         if (!r->valid) {                                                                   \
-            for (i = 0; i < r->count; i++)                                                 \
+            for (i = 0; i < count; i++)                                                    \
                 out[i] = (T)p->cfg.outside;                                                \
-        } else if (run_inside(p, r)) {                                                     \
+        } else if (r->inside) {                                                            \
             const unsigned char *src = c->src;                                             \
             const size_t stride = c->src_stride;                                           \
-            xv -= (uint32_t)ZC_BIAS << 16;                                                 \
-            yv -= (uint32_t)ZC_BIAS << 16;                                                 \
-            for (i = 0; i < count; i++, xv += dx, yv += dy) {                              \
+            s.x -= (int64_t)ZC_BIAS << 32;                                                 \
+            s.y -= (int64_t)ZC_BIAS << 32;                                                 \
+            for (i = 0; i < count; i++, step_once(&s)) {                                   \
+                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
                 const T *r0 = (const T *)(src + (yv >> 16) * stride) + (xv >> 16);         \
                 const T *r1 = (const T *)((const unsigned char *)r0 + stride);             \
-                out[i] = FAST(r0, r1, (xv >> 8) & 255, (yv >> 8) & 255);                   \
+                out[i] = NAME##_blend(r0[0], r0[1], r1[0], r1[1], (int32_t)((xv >> 8) & 255), \
+                                      (int32_t)((yv >> 8) & 255));                         \
             }                                                                              \
         } else {                                                                           \
-            for (i = 0; i < r->count; i++, xv += dx, yv += dy) {                           \
+            for (i = 0; i < count; i++, step_once(&s)) {                                   \
+                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
                 const long ix = pixel_index(xv), iy = pixel_index(yv);                     \
                 out[i] = NAME##_blend(                                                     \
                     (int32_t)NAME##_tap(p, c, ix, iy), (int32_t)NAME##_tap(p, c, ix + 1, iy), \
@@ -457,22 +582,8 @@ typedef struct sample_ctx {
         }                                                                                  \
     }
 
-/*
- * Fast 8-bit blend: both rows in one 32-bit multiply pair, top in the low and bottom in
- * the high 16 bits (each p (256 - fx) + q fx <= 255 * 256 < 2^16, so no carry crosses).
- */
-static uint8_t blend_u8_pair(const uint8_t *r0, const uint8_t *r1, uint32_t fx, uint32_t fy)
-{
-    const uint32_t left = r0[0] | ((uint32_t)r1[0] << 16), right = r0[1] | ((uint32_t)r1[1] << 16);
-    const uint32_t rows = left * (256 - fx) + right * fx;
-    return (uint8_t)(((rows & 0xffff) * (256 - fy) + (rows >> 16) * fy + 32768) >> 16);
-}
-
-#define ZC_BLEND_U16(r0, r1, fx, fy) \
-    sample_run_u16_blend(r0[0], r0[1], r1[0], r1[1], (int32_t)(fx), (int32_t)(fy))
-
-ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t, blend_u8_pair)
-ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t, ZC_BLEND_U16)
+ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t)
+ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t)
 
 /* Bytes needed to hold `rows` rows of `row_bytes` with the given stride; 0 on overflow. */
 static size_t span_bytes(size_t rows, size_t stride, size_t row_bytes)
@@ -516,6 +627,7 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     ctx.src_stride = src_stride;
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
+        load_cell_row(plan, (first_row + r) >> plan->shift);
         walk_row(plan, first_row + r, bpp == 2 ? sample_run_u16 : sample_run_u8, &ctx);
     }
     return ZC_OK;
@@ -532,15 +644,15 @@ static void coords_run(const zc_remap *p, const zc_run *r, void *vctx)
 {
     const coords_ctx *c = (const coords_ctx *)vctx;
     const zc_real top = (zc_real)(p->cfg.src_height - 1);
-    uint32_t xv = r->x0, yv = r->y0;
+    zc_stepper s = r->at;
     size_t i;
-    for (i = 0; i < r->count; i++, xv += (uint32_t)r->dx, yv += (uint32_t)r->dy) {
+    for (i = 0; i < r->count; i++, step_once(&s)) {
         zc_real *o = c->xy + 2 * (r->col + i);
         if (!r->valid) {
             o[0] = o[1] = -2 * (zc_real)ZC_REMAP_MAX_DIM;
         } else {
-            o[0] = (zc_real)(xv >> 8) / 256 - ZC_BIAS;
-            o[1] = top - ((zc_real)(yv >> 8) / 256 - ZC_BIAS);
+            o[0] = (zc_real)((uint32_t)(s.x >> 16) >> 8) / 256 - ZC_BIAS;
+            o[1] = top - ((zc_real)((uint32_t)(s.y >> 16) >> 8) / 256 - ZC_BIAS);
         }
     }
 }
@@ -553,6 +665,7 @@ int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
     if (n_xy / 2 < plan->cfg.roi_width)
         return ZC_ERR_NOSPACE;
     ctx.xy = xy;
+    load_cell_row(plan, row >> plan->shift);
     walk_row(plan, row, coords_run, &ctx);
     return ZC_OK;
 }

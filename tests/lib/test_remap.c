@@ -388,7 +388,7 @@ static void band_order_does_not_matter(void **state)
     size_t src_size, r;
     void *src = pack(img, 320, 240, 320, ZC_PIXEL_U8, &src_size);
     unsigned char *a = malloc(320 * 240), *b = malloc(320 * 240);
-    unsigned char work[4096];
+    uint64_t work[512];
     zc_remap plan;
     (void)state;
     assert_non_null(a);
@@ -411,7 +411,7 @@ static void work_size_is_o_width_and_16k_at_1920(void **state)
 {
     (void)state;
     assert_true(zc_remap_work_size(1920) <= 16384);
-    assert_int_equal(zc_remap_work_size(1920), 16 * (1919 / ZC_REMAP_MIN_STEP + 2));
+    assert_true(zc_remap_work_size(1920) >= 32 * (1919 / ZC_REMAP_MIN_STEP + 2));
     assert_int_equal(zc_remap_work_size(0), 0);
     assert_int_equal(zc_remap_work_size(ZC_REMAP_MAX_DIM + 1), 0);
 }
@@ -422,7 +422,7 @@ static void init_rejects_bad_config_without_writing(void **state)
 {
     const zc_remap_config good = config_for(vga_lens(), 64, 48, ZC_PIXEL_U8);
     zc_remap_config c;
-    uint32_t work[128];
+    uint64_t work[128];
     zc_remap plan, before;
     (void)state;
     memset(&plan, 0x5a, sizeof plan);
@@ -460,7 +460,7 @@ static void init_rejects_bad_config_without_writing(void **state)
     assert_int_equal(zc_remap_init(NULL, &c, work, sizeof work), ZC_ERR_INVAL);
     assert_int_equal(zc_remap_init(&plan, NULL, work, sizeof work), ZC_ERR_INVAL);
     assert_int_equal(zc_remap_init(&plan, &c, NULL, sizeof work), ZC_ERR_INVAL);
-    assert_int_equal(zc_remap_init(&plan, &c, (char *)work + 1, sizeof work - 1), ZC_ERR_INVAL);
+    assert_int_equal(zc_remap_init(&plan, &c, (char *)work + 4, sizeof work - 4), ZC_ERR_INVAL);
     assert_int_equal(zc_remap_init(&plan, &c, work, zc_remap_work_size(64) - 1), ZC_ERR_NOSPACE);
     assert_memory_equal(&plan, &before, sizeof plan);
 }
@@ -470,7 +470,7 @@ static void rows_reject_bad_buffers_without_writing(void **state)
     const zc_remap_config c = config_for(vga_lens(), 64, 48, ZC_PIXEL_U16);
     uint16_t src[64 * 48 + 1], dst[64 * 48 + 1], before[64 * 48 + 1];
     zc_real xy[2 * 64];
-    uint32_t work[128];
+    uint64_t work[128];
     const size_t S = 128, N = sizeof src; /* row bytes, buffer bytes */
     zc_remap plan, blank;
     (void)state;

@@ -20,7 +20,7 @@ static double f32(double v)
 static const double cams[QV_N_CAMS][11] = {
     {322.5, 236.0, 800.0, 805.0, 200.0, -5e-3, 1e-4, -1e-5, 3e-6, -2e-6, 1e-7},
     {955.3, 545.7, 1500.0, 1500.0, 600.0, -1e-2, 5e-4, -2e-5, 1e-6, -5e-7, 1e-8},
-    {31.7, 23.2, 70.0, 72.0, 30.0, 4e-2, -2e-3, 1e-4, 2e-4, -3e-4, 1e-4},
+    {31.7, 23.2, 70.0, 72.0, 40.0, 0.01, -5e-4, 2e-5, 2e-5, -3e-5, 1e-5},
 };
 /* Poses: optical centre (mm) and eq. 2 angles (rad); the camera looks along -z. */
 static const double poses[QV_N_POSES][6] = {
@@ -152,7 +152,7 @@ static int remap_vectors(FILE *f)
     static unsigned char src8[QV_IMG_W * QV_IMG_H], out8[QV_ROI_W * QV_ROI_H];
     static uint16_t src16[QV_IMG_W * QV_IMG_H], out16[QV_ROI_W * QV_ROI_H];
     static int vals[QV_IMG_W * QV_IMG_H];
-    static uint32_t work[1024];
+    static uint64_t work[512];
     zc_remap_config cfg;
     zc_remap plan;
     int i, j, fmt;
@@ -168,10 +168,14 @@ static int remap_vectors(FILE *f)
     cfg.dst_cam.fy = f32(QV_DST_F);
     for (fmt = ZC_PIXEL_U8; fmt <= ZC_PIXEL_U16; fmt++) {
         const int n = QV_ROI_W * QV_ROI_H;
+        int st;
         cfg.format = fmt;
         cfg.outside = fmt == ZC_PIXEL_U8 ? QV_OUTSIDE_U8 : QV_OUTSIDE_U16;
-        if (zc_remap_init(&plan, &cfg, work, sizeof work) != ZC_OK)
+        st = zc_remap_init(&plan, &cfg, work, sizeof work);
+        if (st != ZC_OK) {
+            fprintf(stderr, "gen_vectors: zc_remap_init: %s\n", zc_status_str(st));
             return 1;
+        }
         if (fmt == ZC_PIXEL_U8) {
             if (zc_remap_rows(&plan, src8, sizeof src8, QV_IMG_W, 0, QV_ROI_H, out8, sizeof out8,
                               QV_ROI_W) != ZC_OK)

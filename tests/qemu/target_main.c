@@ -10,9 +10,10 @@
  *   pixel positions 2e-3 px: coordinates up to ~1500 px carry float rounding of ~1e-4 px
  *     per operation, and zc_distort_point's float tolerance is 2e-4 px scaled by the
  *     coordinate size (model.h), so a few such errors stay well below 2e-3.
- *   remap images: the same grid step, every pixel within 1 level and >= 98 % identical:
- *     positions differ by ~1e-4 px, which moves a 1/256 px weight on a few per cent of the
- *     pixels by one step, i.e. by under 1 level.
+ *   remap images: the same grid step, >= 98 % of the pixels identical, every pixel within
+ *     one weight step: positions differ by ~1e-4 px, which moves a 1/256 px weight on a
+ *     few per cent of the pixels by one step, i.e. by gradient / 256: under 1 level for the
+ *     8-bit scene (gradient <= 40 levels/px), up to 32 levels for its 16-bit copy (x 257).
  */
 #include <stdint.h>
 #include <string.h>
@@ -292,7 +293,7 @@ static void model_tests(void)
 typedef struct remap_ctx {
     zc_remap_config cfg;
     zc_remap plan;
-    uint32_t work[256];
+    uint64_t work[128];
     const void *src;
     size_t src_size, src_stride;
     void *dst;
@@ -324,6 +325,7 @@ static int call_work_size(void *c)
 
 static void remap_case(int format, unsigned expect_step, const int *expect, int measure)
 {
+    const int step_tol = format == ZC_PIXEL_U8 ? 1 : 32; /* one weight step, see the top */
     static remap_ctx r;
     static uint8_t src8[QV_IMG_W * QV_IMG_H], out8[QV_ROI_W * QV_ROI_H];
     static uint16_t src16[QV_IMG_W * QV_IMG_H], out16[QV_ROI_W * QV_ROI_H];
@@ -371,8 +373,8 @@ static void remap_case(int format, unsigned expect_step, const int *expect, int 
     target_write(", worst difference ");
     put_int(worst);
     target_write("\n");
-    verdict("remap: same grid step, all pixels within 1 level, >= 98 % identical",
-            st == ZC_OK && r.plan.step == expect_step && worst <= 1 && 50 * same >= 49 * n);
+    verdict("remap: same grid step, >= 98 % identical, all within one weight step",
+            st == ZC_OK && r.plan.step == expect_step && worst <= step_tol && 50 * same >= 49 * n);
     /* a bad input is refused with nothing written */
     out8[0] = 77;
     verdict("remap: too small output buffer refused, nothing written",

@@ -16,15 +16,21 @@
  *   neighbourhood lies partly outside blend towards it and those wholly outside equal it.
  *
  * Method
- *   (x, y) is computed exactly (zc_distort_point) on a square grid of nodes every `step`
- *   output pixels and interpolated bilinearly in between, in 16.16 fixed point, rounded to
- *   1/256 pixel for the sampler. zc_remap_init chooses the largest step in
- *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation error,
- *   measured against zc_distort_point at the centre and edge midpoints of the grid cells
- *   along the border of the output region and its centre (where the curvature of a
- *   polynomial lens is largest), is at most ZC_REMAP_PROBE_TOL_PX; the total coordinate
- *   error including the 1/256 rounding stays within 0.02 px (tests/lib/test_remap.c
- *   measures it at every pixel). Only two rows of grid nodes are held in working memory.
+ *   (x, y) is computed exactly (zc_distort_point's equation, solved by Newton) on a square
+ *   grid of nodes every `step` output pixels. In between, positions are interpolated with
+ *   curvature correction: bilinear between the four corners of a grid cell minus
+ *   u(1-u)/2 and v(1-v)/2 times the second differences of the nodes along x and along y
+ *   (averaged over the two neighbouring nodes), which is exact for quadratic mappings; the
+ *   error left is of third order in the step. Along a row this is a quadratic in the pixel
+ *   index, stepped by forward differences in 64-bit fixed point; the sampler rounds
+ *   positions to 1/256 px. zc_remap_init chooses the largest step in
+ *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation
+ *   error, measured against the exact model at probe points of the grid cells of a few
+ *   rows of cells (the first, the last and three between them: the corners of the
+ *   region, where a polynomial lens curves most, included), is at most
+ *   ZC_REMAP_PROBE_TOL_PX. The total coordinate error including the 1/256 rounding stays
+ *   within 0.02 px (tests/lib/test_remap.c measures it at every pixel). Four rows of grid
+ *   nodes are held in working memory.
  *   Where the distortion cannot be inverted (zc_distort_point fails: the lens folds over,
  *   far outside its image circle) a grid node is invalid and every output pixel of the
  *   grid cells touching it gets the constant `outside`.
@@ -51,7 +57,7 @@ extern "C" {
 #define ZC_REMAP_MAX_DIM 8192
 /* Grid steps tried by zc_remap_init, output pixels, powers of two. */
 #define ZC_REMAP_MAX_STEP 64
-#define ZC_REMAP_MIN_STEP 4
+#define ZC_REMAP_MIN_STEP 8
 /* Interpolation error allowed at the probe points, pixels (budget 0.02 px in all). */
 #define ZC_REMAP_PROBE_TOL_PX 0.01
 
@@ -77,10 +83,10 @@ typedef struct zc_remap_config {
 typedef struct zc_remap {
     zc_remap_config cfg;
     zc_real scale_x, scale_y; /* src.f / dst.f */
-    uint32_t *node_a;         /* grid nodes of the cell row above, interleaved (col, row) */
-    uint32_t *node_b;         /* ... and below */
+    uint32_t *slot[4];        /* node rows in working memory, interleaved (col, row) */
+    size_t slot_row[4];       /* node row held by each slot, or SIZE_MAX */
     size_t nodes;             /* grid nodes per row */
-    size_t loaded;            /* cell row whose nodes are in node_a/node_b, or SIZE_MAX */
+    size_t node_rows;         /* rows of grid nodes */
     unsigned step, shift;     /* grid step = 1 << shift, output pixels */
     uint32_t ready;           /* ZC_REMAP_READY once initialised */
 } zc_remap;
@@ -89,21 +95,23 @@ typedef struct zc_remap {
 
 /*
  * Bytes of working memory zc_remap_init needs for an output region roi_width pixels wide:
- * two rows of grid nodes at the smallest step, 16 * (roi_width / ZC_REMAP_MIN_STEP + 2)
- * bytes (7.7 KB at 1920). Returns 0 when roi_width is 0 or above ZC_REMAP_MAX_DIM.
+ * room for the plan while it is built, then four rows of grid nodes at the smallest step,
+ * 32 * (roi_width / ZC_REMAP_MIN_STEP + 2) bytes and a few hundred more (7.9 KB at 1920).
+ * Returns 0 when roi_width is 0 or above ZC_REMAP_MAX_DIM.
  */
 size_t zc_remap_work_size(size_t roi_width);
 
 /*
  * Validate cfg, choose the grid step (see Method above) and set up `plan` over `work`
- * (at least zc_remap_work_size(cfg->roi_width) bytes, 4-byte aligned, owned by the caller
- * for the plan's lifetime; it is overwritten). Evaluates the distortion at a few hundred
- * points; the grid nodes themselves are computed by zc_remap_rows as it goes.
+ * (at least zc_remap_work_size(cfg->roi_width) bytes, 8-byte aligned, owned by the caller
+ * for the plan's lifetime; it is overwritten, also on error). Evaluates the distortion at
+ * a few hundred points per step tried; the other grid nodes are computed by
+ * zc_remap_rows as it goes.
  * Errors:
  *   ZC_ERR_INVAL    NULL pointer; invalid src_cam (zc_intrinsics_check); dst_cam x0, y0, fx,
  *                   fy not finite or fx, fy <= 0; a size 0 or > ZC_REMAP_MAX_DIM; the region
  *                   not inside the output image; unknown format; `outside` out of range;
- *                   work not 4-byte aligned.
+ *                   work not 8-byte aligned.
  *   ZC_ERR_NOSPACE  work_size < zc_remap_work_size(cfg->roi_width).
  *   ZC_ERR_NOCONV   even at ZC_REMAP_MIN_STEP the interpolation error exceeds
  *                   ZC_REMAP_PROBE_TOL_PX (distortion too strongly curved for the grid).
