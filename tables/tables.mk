@@ -18,3 +18,28 @@ $(BUILD)/tests/lib-float/test_table: $(FLOAT_OBJ)/tests/lib/test_table.o $(FLOAT
 	$(CC) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) -lm
 
 TEST_BINS += $(BUILD)/tests/lib-float/test_table
+
+# Generated tables: tables/NAME.csv -> tables/NAME.zct, tables/NAME.c, tables/NAME.h, by
+# build/bin/zoomcal (rebuilt when the CSV or the builder changes). The outputs are committed;
+# SOURCE_DATE_EPOCH (the CSV's last commit, else its mtime) keeps them byte-identical across
+# rebuilds. Only the plain build (BUILD=build) regenerates them; other variants (build/san)
+# use them as sources.
+TABLES_CSV := $(wildcard tables/*.csv)
+TABLES_ZCT := $(TABLES_CSV:.csv=.zct)
+
+ifeq ($(BUILD),build)
+tables/%.zct tables/%.c tables/%.h: tables/%.csv $(CAL_BIN)
+	e=$$(git log -1 --format=%ct -- $< 2>/dev/null); \
+	SOURCE_DATE_EPOCH=$${e:-$$(stat -c %Y $<)} $(CAL_BIN) table build --quiet --grid $< \
+	  -o tables/$*.zct --emit-c tables/$*.c
+endif
+
+ALL_EXTRA += $(TABLES_ZCT)
+
+# The generated C of the paper's Table 10, compiled as firmware would (C99, -Werror) and linked
+# into tests/calibrate/test_table_emit, which checks it against the .zct and a fresh build.
+$(BUILD)/obj/tables/%.o: tables/%.c tables/%.h | $(DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS) -c $< -o $@
+
+$(BUILD)/tests/calibrate/test_table_emit: $(BUILD)/obj/tables/kth-table10.o

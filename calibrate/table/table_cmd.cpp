@@ -1,0 +1,343 @@
+// `zoomcal table build|lookup|info|check`: the command-line side of the table builder
+// (file I/O and printing); the math is in table/builder.cpp, the lookup in lib.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "io/observations.h"
+#include "table/builder.h"
+#include "table/emit_c.h"
+#include "table/grid.h"
+#include "table/table_image.h"
+#include "table/table_cmd.h"
+#include "zoomcal/zoomcal.h"
+
+namespace zc::table {
+namespace {
+
+const char *const kUsage =
+    "usage: zoomcal table build --grid GRID.csv -o OUT.zct [--emit-c OUT.c] [options]\n"
+    "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json]\n"
+    "       zoomcal table info TABLE.zct\n"
+    "       zoomcal table check TABLE.zct --grid HELD_OUT.csv\n"
+    "\n"
+    "Zoom/focus tables (tables/FORMAT.md): calibrated parameters at a grid of zoom x focus\n"
+    "motor settings, interpolated by bicubic Hermite patches (lib: zc_table_lookup).\n"
+    "\n"
+    "build: GRID.csv has the header zoom,focus,<channel>...[,sigma_<channel>...], one row per\n"
+    "  calibrated setting, forming a rectilinear grid. Per channel the builder measures the\n"
+    "  leave-one-out error of each derivative scheme (natural, parabolic, akima, pchip) in the\n"
+    "  value and log spaces and keeps the best; the figures go to stdout and into the table.\n"
+    "    --emit-c OUT.c     also write C source (OUT.c and OUT.h) with the image as an array\n"
+    "    --symbol NAME      its C name (default zc_table_<OUT stem>)\n"
+    "    --space S          auto (default), value or log for every channel\n"
+    "    --method M         auto (default), natural, parabolic, akima or pchip\n"
+    "    --r0 PX            radius of zero radial distortion, pixels (default 200, the paper's)\n"
+    "    --image-size WxH   image size in pixels (default unknown: 0x0)\n"
+    "    --quiet            do not print the leave-one-out report\n"
+    "    SOURCE_DATE_EPOCH  (environment) build date to record, for reproducible tables\n"
+    "lookup: every channel's value (and sigma) at a setting; outside the grid the setting is\n"
+    "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json).\n"
+    "info: sizes, axes, channels and the provenance text.\n"
+    "check: error per channel at held-out settings (any CSV of the GRID format, not\n"
+    "  necessarily rectilinear): median and max, absolute and relative.\n";
+
+void write_file(const std::string &path, const void *data, size_t size)
+{
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    if (!f)
+        throw InputError(path + ": cannot open for writing");
+    f.write(static_cast<const char *>(data), std::streamsize(size));
+    f.close();
+    if (!f)
+        throw InputError(path + ": write error");
+}
+
+std::string build_date()
+{
+    std::time_t t = std::time(nullptr);
+    if (const char *e = std::getenv("SOURCE_DATE_EPOCH")) {
+        const auto v = cli::parse_integer(e);
+        if (!v || *v < 0)
+            throw UsageError(std::string("SOURCE_DATE_EPOCH='") + e + "' is not a count of seconds");
+        t = std::time_t(*v);
+    }
+    char b[32];
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return b;
+}
+
+std::string num(double v)
+{
+    char b[40];
+    std::snprintf(b, sizeof b, "%.10g", v);
+    return b;
+}
+
+// The short option -o (the only one) spelled as the long --o the parser knows.
+std::vector<char *> with_long_output_option(int argc, char **argv, std::vector<std::string> *keep)
+{
+    keep->assign(argv, argv + argc);
+    std::vector<char *> out;
+    for (std::string &s : *keep) {
+        if (s == "-o" || s.rfind("-o=", 0) == 0)
+            s.insert(0, "-");
+        out.push_back(&s[0]);
+    }
+    return out;
+}
+
+int cmd_build(int argc, char **argv)
+{
+    std::vector<std::string> keep;
+    std::vector<char *> args = with_long_output_option(argc, argv, &keep);
+    argv = args.data();
+    cli::Args a(argc, argv, {"grid", "o", "emit-c", "symbol", "space", "method", "r0", "image-size"},
+                {"quiet"});
+    if (a.help()) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    if (!a.positional().empty())
+        throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+    const std::string grid_path = a.str("grid"), out_path = a.str("o");
+    BuildOptions opt;
+    const std::string space = a.str("space", "auto"), method = a.str("method", "auto");
+    if (space == "value")
+        opt.space = Space::value;
+    else if (space == "log")
+        opt.space = Space::log;
+    else if (space != "auto")
+        throw UsageError("option --space: '" + space + "' is not auto, value or log");
+    if (method != "auto") {
+        Scheme s;
+        if (!parse_scheme(method, &s))
+            throw UsageError("option --method: '" + method +
+                             "' is not auto, natural, parabolic, akima or pchip");
+        opt.scheme = s;
+    }
+    opt.r0 = a.real("r0", 200);
+    if (!(opt.r0 > 0))
+        throw UsageError("option --r0: must be > 0 pixels");
+    if (a.has("image-size")) {
+        const std::string s = a.str("image-size");
+        const size_t x = s.find('x');
+        const auto w = cli::parse_real(s.substr(0, x)),
+                   h = x == std::string::npos ? std::nullopt : cli::parse_real(s.substr(x + 1));
+        if (!w || !h || *w <= 0 || *h <= 0)
+            throw UsageError("option --image-size: '" + s + "' is not WIDTHxHEIGHT in pixels");
+        opt.image_width = *w;
+        opt.image_height = *h;
+    }
+    const std::string text = read_text_file(grid_path);
+    const GridCsv csv = parse_grid_csv(text, grid_path);
+    const Grid grid = to_grid(csv);
+    char crc[16];
+    std::snprintf(crc, sizeof crc, "0x%08x", unsigned(zc_crc32(0, text.data(), text.size())));
+    opt.input_description = grid_path + " (crc32 " + crc + ", " + std::to_string(csv.rows.size()) +
+                            " rows)";
+    opt.date = build_date();
+
+    const BuiltTable t = build_table(grid, opt);
+    write_file(out_path, t.image.data(), t.image.size());
+    if (a.has("emit-c")) {
+        const std::string c_path = a.str("emit-c"), h_path = header_path_for(c_path);
+        const std::string symbol = a.str("symbol", default_symbol(c_path));
+        EmittedC c;
+        try {
+            c = emit_c(t.image, symbol, h_path.substr(h_path.find_last_of('/') + 1), t.provenance);
+        } catch (const std::invalid_argument &e) {
+            throw UsageError(std::string("option --symbol: ") + e.what());
+        }
+        write_file(c_path, c.source.data(), c.source.size());
+        write_file(h_path, c.header.data(), c.header.size());
+    }
+    if (!a.flag("quiet"))
+        std::printf("%s%s: %zu bytes\n", t.provenance.c_str(), out_path.c_str(), t.image.size());
+    return 0;
+}
+
+std::string table_arg(const cli::Args &a)
+{
+    if (a.positional().size() != 1)
+        throw UsageError("expected exactly one TABLE.zct argument");
+    return a.positional()[0];
+}
+
+int cmd_lookup(int argc, char **argv)
+{
+    cli::Args a(argc, argv, {"zoom", "focus"}, {"json"});
+    if (a.help()) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    const std::string path = table_arg(a);
+    const double zoom = a.real("zoom"), focus = a.real("focus");
+    const TableImage image = TableImage::read(path);
+    const zc_table &t = image.table();
+    std::vector<zc_real> v(t.n_channels);
+    const int rc = zc_table_eval_all(&t, zc_real(zoom), zc_real(focus), v.data(), v.size());
+    if (rc < 0)
+        throw InputError(path + ": lookup at zoom " + num(zoom) + ", focus " + num(focus) +
+                         " failed: " + zc_status_str(rc));
+    const bool clamped = rc == ZC_WARN_CLAMPED;
+    if (clamped)
+        std::fprintf(stderr,
+                     "zoomcal table lookup: warning: zoom %s, focus %s is outside the table "
+                     "(zoom %s .. %s, focus %s .. %s): clamped to the edge\n",
+                     num(zoom).c_str(), num(focus).c_str(), num(t.zoom[0]).c_str(),
+                     num(t.zoom[t.n_zoom - 1]).c_str(), num(t.focus[0]).c_str(),
+                     num(t.focus[t.n_focus - 1]).c_str());
+    std::ostringstream js, sig;
+    if (a.flag("json"))
+        js << "{\"zoom\": " << num(zoom) << ", \"focus\": " << num(focus)
+           << ", \"clamped\": " << (clamped ? "true" : "false") << ", \"channels\": {";
+    bool any_sigma = false;
+    for (uint32_t c = 0; c < t.n_channels; c++) {
+        const char *name;
+        int has_sigma = 0;
+        zc_table_channel_info(&t, int(c), &name, nullptr, &has_sigma);
+        zc_real s = 0;
+        if (has_sigma && zc_table_sigma(&t, int(c), zc_real(zoom), zc_real(focus), &s) < 0)
+            has_sigma = 0;
+        if (a.flag("json")) {
+            js << (c ? ", " : "") << "\"" << name << "\": " << num(double(v[c]));
+            if (has_sigma)
+                sig << (any_sigma ? ", " : "") << "\"" << name << "\": " << num(double(s));
+        } else {
+            std::printf("%-15s %s", name, num(double(v[c])).c_str());
+            if (has_sigma)
+                std::printf("  (sigma %s)", num(double(s)).c_str());
+            std::printf("\n");
+        }
+        any_sigma = any_sigma || has_sigma;
+    }
+    if (a.flag("json"))
+        std::printf("%s}, \"sigma\": {%s}}\n", js.str().c_str(), sig.str().c_str());
+    return 0;
+}
+
+int cmd_info(int argc, char **argv)
+{
+    cli::Args a(argc, argv, {});
+    if (a.help()) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    const std::string path = table_arg(a);
+    const TableImage image = TableImage::read(path);
+    const zc_table &t = image.table();
+    std::printf("%s: zoomcal table v%u, %zu bytes, crc32 0x%08x\n", path.c_str(), ZC_TABLE_VERSION,
+                t.size, unsigned(zc_crc32(0, t.image, t.size - 8)));
+    std::printf("grid: %u zoom x %u focus nodes; r0 %s px; image %s x %s px\n", t.n_zoom, t.n_focus,
+                num(double(t.r0)).c_str(), num(double(t.image_width)).c_str(),
+                num(double(t.image_height)).c_str());
+    std::printf("zoom: ");
+    for (uint32_t i = 0; i < t.n_zoom; i++)
+        std::printf("%s%s", i ? " " : "", num(t.zoom[i]).c_str());
+    std::printf("\nfocus: ");
+    for (uint32_t j = 0; j < t.n_focus; j++)
+        std::printf("%s%s", j ? " " : "", num(t.focus[j]).c_str());
+    std::printf("\nchannels:\n");
+    unsigned mask = 0;
+    zc_table_lookup_fields(&t, &mask);
+    for (uint32_t c = 0; c < t.n_channels; c++) {
+        const char *name;
+        zc_table_space space;
+        int has_sigma;
+        zc_table_channel_info(&t, int(c), &name, &space, &has_sigma);
+        std::printf("  %-15s space %-5s%s\n", name, space == ZC_TABLE_SPACE_LOG ? "log" : "value",
+                    has_sigma ? "  with sigma" : "");
+    }
+    std::printf("zc_table_lookup takes from channels:");
+    const char *fields[] = {"x0", "y0", "fx", "fy", "a1", "a2", "a3", "p1", "p2", "p3"};
+    for (int f = 0; f < ZC_TABLE_N_FIELDS; f++)
+        if (mask & ZC_TABLE_FIELD_BIT(f))
+            std::printf(" %s", fields[f]);
+    std::printf("%s (others: defaults, see table.h)\n", mask ? "" : " nothing");
+    const char *prov;
+    zc_table_provenance(&t, &prov, nullptr);
+    std::printf("provenance:\n%s", prov);
+    return 0;
+}
+
+int cmd_check(int argc, char **argv)
+{
+    cli::Args a(argc, argv, {"grid"});
+    if (a.help()) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    const std::string path = table_arg(a), grid_path = a.str("grid");
+    const TableImage image = TableImage::read(path);
+    const zc_table &t = image.table();
+    const GridCsv csv = parse_grid_csv(read_text_file(grid_path), grid_path);
+    size_t clamped = 0;
+    std::printf("%s at %zu held-out settings of %s\n", path.c_str(), csv.rows.size(),
+                grid_path.c_str());
+    std::printf("%-15s %5s %14s %14s %12s %12s\n", "channel", "n", "median |err|", "max |err|",
+                "median rel", "max rel");
+    for (size_t k = 0; k < csv.channels.size(); k++) {
+        int c = -1;
+        if (zc_table_channel(&t, csv.channels[k].c_str(), &c) != ZC_OK)
+            throw InputError(grid_path + ": column " + std::to_string(csv.value_column[k]) + " (" +
+                             csv.channels[k] + "): " + path + " has no such channel");
+        std::vector<double> abs_err, rel_err;
+        for (const GridRow &row : csv.rows) {
+            zc_real v;
+            const int rc = zc_table_eval(&t, c, zc_real(row.zoom), zc_real(row.focus), &v);
+            if (rc < 0)
+                throw InputError(grid_path + ":" + std::to_string(row.line) + ": lookup failed: " +
+                                 zc_status_str(rc));
+            clamped += (rc == ZC_WARN_CLAMPED && k == 0);
+            const double e = std::fabs(double(v) - row.values[k]);
+            abs_err.push_back(e);
+            if (row.values[k] != 0)
+                rel_err.push_back(e / std::fabs(row.values[k]));
+        }
+        const ErrorStats ab = error_stats(abs_err), rel = error_stats(rel_err);
+        std::printf("%-15s %5zu %14.6g %14.6g %11.3f%% %11.3f%%\n", csv.channels[k].c_str(), ab.n,
+                    ab.median, ab.max, 100 * rel.median, 100 * rel.max);
+    }
+    if (clamped)
+        std::printf("warning: %zu setting(s) outside the table were clamped to its edge\n", clamped);
+    return 0;
+}
+
+} // namespace
+
+int run_table_command(int argc, char **argv)
+{
+    if (argc < 2) {
+        std::fputs(kUsage, stderr);
+        return 2;
+    }
+    const std::string action = argv[1];
+    if (action == "--help" || action == "-h") {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    if (action == "build")
+        return cmd_build(argc - 1, argv + 1);
+    if (action == "lookup")
+        return cmd_lookup(argc - 1, argv + 1);
+    if (action == "info")
+        return cmd_info(argc - 1, argv + 1);
+    if (action == "check")
+        return cmd_check(argc - 1, argv + 1);
+    throw UsageError("unknown action '" + action + "' (build, lookup, info or check)");
+}
+
+ZC_REGISTER_COMMAND(table, "table", "build, look up, describe and check zoom/focus tables",
+                    run_table_command);
+
+} // namespace zc::table
