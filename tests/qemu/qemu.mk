@@ -10,18 +10,19 @@ QEMU_ELF := $(QEMU_DIR)/zoomcal-test.elf
 QEMU_TIMEOUT ?= 120
 QEMU_TARGET_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DZC_REAL_FLOAT \
 	-std=c99 $(WARN) -Os -g -ffreestanding
-QEMU_SRCS := tests/qemu/target_main.c tests/qemu/startup.c
-QEMU_HDRS := tests/qemu/target.h tests/qemu/vectors_def.h
+QEMU_TABLE := tables/kth-table10.c
+QEMU_SRCS := tests/qemu/target_main.c tests/qemu/startup.c $(QEMU_TABLE)
+QEMU_HDRS := tests/qemu/target.h tests/qemu/vectors_def.h tables/kth-table10.h
 
-$(QEMU_GEN): tests/qemu/gen_vectors.c tests/qemu/vectors_def.h $(LIB_A) | $(DEPS)
+$(QEMU_GEN): tests/qemu/gen_vectors.c tests/qemu/vectors_def.h $(QEMU_TABLE) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS) $(LIB_INC) -Itests/qemu -o $@ $< $(LIB_A) $(LDFLAGS) -lm
+	$(CC) $(CFLAGS) $(LIB_INC) -Itests/qemu -Itables -o $@ $< $(QEMU_TABLE) $(LIB_A) $(LDFLAGS) -lm
 
 $(QEMU_VECTORS): $(QEMU_GEN)
 	$(QEMU_GEN) $@
 
 $(QEMU_ELF): $(QEMU_SRCS) $(QEMU_HDRS) tests/qemu/mps2_an386.ld $(QEMU_VECTORS) $(QEMU_CROSS_LIB)
-	$(CROSS_CC) $(QEMU_TARGET_FLAGS) $(LIB_INC) -Itests/qemu -I$(QEMU_DIR) -nostartfiles \
+	$(CROSS_CC) $(QEMU_TARGET_FLAGS) $(LIB_INC) -Itests/qemu -Itables -I$(QEMU_DIR) -nostartfiles \
 	  -T tests/qemu/mps2_an386.ld -Wl,--gc-sections -o $@ $(QEMU_SRCS) $(QEMU_CROSS_LIB) -lm -lc -lgcc
 
 .PHONY: qemu-test

@@ -10,6 +10,8 @@
  *   pixel positions 2e-3 px: coordinates up to ~1500 px carry float rounding of ~1e-4 px
  *     per operation, and zc_distort_point's float tolerance is 2e-4 px scaled by the
  *     coordinate size (model.h), so a few such errors stay well below 2e-3.
+ *   table lookups 1e-5 relative: fx ~ 1000-2000 px from the stored doubles rounded to
+ *     float and a bicubic Hermite patch of ~30 float operations (2e-6 relative) in log space.
  *   remap images: the same grid step, >= 98 % of the pixels identical, every pixel within
  *     one weight step: positions differ by ~1e-4 px, which moves a 1/256 px weight on a
  *     few per cent of the pixels by one step, i.e. by gradient / 256: under 1 level for the
@@ -21,9 +23,7 @@
 #include "target.h"
 #include "vectors_def.h"
 #include "vectors.h"
-#ifdef QV_HAVE_TABLE
-#include "table_vector.h"
-#endif
+#include "kth-table10.h"
 
 #define STACK_LIMIT 512   /* bytes: the bound for any public call */
 #define STACK_PAINT 4096  /* bytes painted below the caller's frame */
@@ -390,6 +390,80 @@ static void remap_tests(void)
     remap_case(ZC_PIXEL_U16, QV_REMAP_STEP_U16, qv_remap_out_u16, 0);
 }
 
+/* ------------------------------------------------------------------ table */
+
+typedef struct table_ctx {
+    zc_table t;
+    zc_real zoom, focus, value, values[4];
+    zc_intrinsics in;
+    int open_status;
+} table_ctx;
+
+static int call_table_open(void *c)
+{
+    table_ctx *x = c;
+    return zc_table_open(&x->t, zc_table_kth_table10, zc_table_kth_table10_size);
+}
+static int call_table_eval(void *c)
+{
+    table_ctx *x = c;
+    return zc_table_eval(&x->t, 0, x->zoom, x->focus, &x->value);
+}
+static int call_table_lookup(void *c)
+{
+    table_ctx *x = c;
+    return zc_table_lookup(&x->t, x->zoom, x->focus, &x->in);
+}
+static int call_table_eval_all(void *c)
+{
+    table_ctx *x = c;
+    return zc_table_eval_all(&x->t, x->zoom, x->focus, x->values, 4);
+}
+static int call_table_sigma(void *c)
+{
+    table_ctx *x = c;
+    return zc_table_sigma(&x->t, 0, x->zoom, x->focus, &x->value);
+}
+
+static void table_tests(void)
+{
+    static table_ctx x;
+    double worst = 0;
+    int i, status_ok = 1;
+    target_write("-- table: tables/kth-table10 linked as C source, channel fx at 10 settings\n");
+    x.open_status = measured("zc_table_open", call_table_open, &x);
+    verdict("zc_table_open validates the image in place", x.open_status == ZC_OK);
+    if (x.open_status != ZC_OK)
+        return;
+    for (i = 0; i < QV_N_SETTINGS; i++) {
+        const int first = i == 3; /* inside a cell */
+        int st;
+        x.zoom = qv_settings[i][0];
+        x.focus = qv_settings[i][1];
+        st = first ? measured("zc_table_eval", call_table_eval, &x) : call_table_eval(&x);
+        status_ok &= st == qv_table_st_eval[i];
+        if (st >= 0) {
+            const double e = absd(x.value - qv_table_fx[i]) / absd(qv_table_fx[i]);
+            if (!(e <= worst))
+                worst = e;
+        }
+        st = first ? measured("zc_table_lookup", call_table_lookup, &x) : call_table_lookup(&x);
+        status_ok &= st == qv_table_st_lookup[i];
+        if (first) {
+            status_ok &= measured("zc_table_eval_all", call_table_eval_all, &x) == qv_table_st_eval[i];
+            (void)measured("zc_table_sigma", call_table_sigma, &x);
+        }
+    }
+    target_write("   worst relative difference from the host: ");
+    put_micro(worst * 1e6);
+    target_write(" ppm; fx at (7.5, 10.25): ");
+    put_micro(qv_table_fx[3]);
+    target_write(" px\n");
+    verdict("table statuses equal the host's (clamped settings and the lookup's error)",
+            status_ok);
+    verdict("table values within 1e-5 relative", worst <= 1e-5);
+}
+
 /* ------------------------------------------------------------------ main */
 
 static int call_status_str(void *c)
@@ -411,9 +485,7 @@ int main(void)
     (void)measured("zc_status_str", call_status_str, 0);
     (void)measured("zc_intrinsics_check", call_intrinsics_check, 0);
     model_tests();
-#ifdef QV_HAVE_TABLE
     table_tests();
-#endif
     remap_tests();
     target_write("   worst stack of any public call: ");
     put_uint(worst_stack);

@@ -25,6 +25,13 @@
 #define QV_OUTSIDE_U8 9
 #define QV_OUTSIDE_U16 60000
 
+/* table: settings (zoom, focus) looked up in tables/kth-table10 (axes 1..32 x 1..22):
+   nodes, cell interiors, and outside both axes (clamped) */
+#define QV_N_SETTINGS 10
+static const float qv_settings[QV_N_SETTINGS][2] = {
+    {1, 1}, {32, 22}, {12, 16}, {7.5f, 10.25f}, {20.25f, 3.75f},
+    {2.125f, 21.5f}, {16, 19}, {0, 5}, {40, 30}, {27.5f, -3}};
+
 static inline void qv_remap_config(zc_remap_config *c, int format)
 {
     memset(c, 0, sizeof *c);
