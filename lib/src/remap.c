@@ -16,7 +16,7 @@
 #define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
 #define ZC_NODE_INVALID UINT32_C(0xffffffff)
 #define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
-#define ZC_PROBE_ROWS 5                     /* cell rows probed per step tried */
+#define ZC_PROBE_ROWS 9                     /* cell rows probed per step tried */
 #define ZC_PROBE_CELLS 16                   /* cells probed per row, spread, ends included */
 
 /* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
@@ -80,44 +80,6 @@ static int exact_source(const zc_remap *p, zc_real oc, zc_real orow, zc_real *co
     return ZC_OK;
 }
 
-/*
- * The observed pixel of ideal pixel (xu, yu), like zc_distort_point, but Newton on
- * x - d(x) = xu is started at *x, *y: the previous grid node's solution moved by the ideal
- * step, which along a row of nodes is within a pixel, so two or three steps (each one
- * zc_distortion call) reach the tolerance where zc_distort_point's generic start needs
- * more. Converged when the residual is below 1e-5 px (plus float rounding of the
- * coordinates) with the mapping's Jacobian positive; otherwise zc_distort_point decides
- * (and reports a fold). Returns its status.
- */
-static int observed_warm(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y)
-{
-    const zc_real tol = ZC_C(1e-5) + 4 * ZC_EPS * (ZC_FABS(xu) + ZC_FABS(yu));
-    zc_real px = *x, py = *y;
-    int it;
-    for (it = 0; it < 6; it++) {
-        zc_real d[2], J[4], a, b, c, e, det, rx, ry;
-        if (zc_distortion(in, px, py, d, J) != ZC_OK)
-            break;
-        rx = px - d[0] - xu;
-        ry = py - d[1] - yu;
-        a = 1 - J[0];
-        b = -J[1];
-        c = -J[2];
-        e = 1 - J[3];
-        det = a * e - b * c;
-        if (!(det > 0))
-            break;
-        if (ZC_FABS(rx) <= tol && ZC_FABS(ry) <= tol) {
-            *x = px;
-            *y = py;
-            return ZC_OK;
-        }
-        px -= (e * rx - b * ry) / det;
-        py -= (a * ry - c * rx) / det;
-    }
-    return zc_distort_point(in, xu, yu, x, y);
-}
-
 /* 16.16 biased fixed point of a position component; 0 if out of range. */
 static uint32_t fixed_of(zc_real c)
 {
@@ -129,45 +91,21 @@ static uint32_t fixed_of(zc_real c)
 }
 
 /*
- * Grid node row k (of the region of interest) into node[0 .. 2*nodes-1]. The ideal
- * positions of a node row are evenly spaced, so each node's Newton start is the linear
- * extrapolation of the two before it (off by about step^2 |d''|, a few thousandths of a
- * pixel), which converges in one step.
+ * Grid node row k (of the region of interest) into node[0 .. 2*nodes-1]: the exact
+ * source position of each node (exact_source), invalid where zc_distort_point fails or
+ * the position is beyond the coordinate limits.
  */
 static void node_row(const zc_remap *p, size_t k, uint32_t *node)
 {
     const zc_real orow = (zc_real)(p->cfg.roi_row + (k << p->shift));
-    const zc_real top = (zc_real)(p->cfg.src_height - 1);
-    zc_real x1 = 0, y1 = 0, x2 = 0, y2 = 0; /* the previous two solutions */
-    int have = 0;                           /* how many of them are valid and adjacent */
     size_t n;
     for (n = 0; n < p->nodes; n++) {
-        zc_real xu, yu, x, y;
+        zc_real col, row;
         uint32_t fc = 0, fr = 0;
-        ideal_source(p, (zc_real)(p->cfg.roi_col + (n << p->shift)), orow, &xu, &yu);
-        if (have == 2) {
-            x = 2 * x1 - x2;
-            y = 2 * y1 - y2;
-        } else if (have == 1) {
-            /* one neighbour: move it by the ideal step */
-            zc_real pxu, pyu;
-            ideal_source(p, (zc_real)(p->cfg.roi_col + ((n - 1) << p->shift)), orow, &pxu, &pyu);
-            x = x1 + (xu - pxu);
-            y = y1 + (yu - pyu);
-        } else {
-            x = xu;
-            y = yu;
-        }
-        if (observed_warm(&p->cfg.src_cam, xu, yu, &x, &y) == ZC_OK) {
-            fc = fixed_of(x);
-            fr = fixed_of(top - y);
-            x2 = x1;
-            y2 = y1;
-            x1 = x;
-            y1 = y;
-            have = have < 2 ? have + 1 : 2;
-        } else {
-            have = 0;
+        if (exact_source(p, (zc_real)(p->cfg.roi_col + (n << p->shift)), orow, &col, &row) ==
+            ZC_OK) {
+            fc = fixed_of(col);
+            fr = fixed_of(row);
         }
         node[2 * n] = (fc != 0 && fr != 0) ? fc : ZC_NODE_INVALID;
         node[2 * n + 1] = (fc != 0 && fr != 0) ? fr : ZC_NODE_INVALID;
@@ -228,7 +166,7 @@ static void step_once(zc_stepper *s)
 typedef struct zc_run {
     size_t col, count;
     zc_stepper at;
-    int valid, inside;
+    int valid, inside, outside; /* outside: every tap of every pixel outside the source */
 } zc_run;
 
 typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
@@ -322,7 +260,17 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, zc_run *r
     run->valid = w[1].valid && w[2].valid &&
                  horizontal(w, 0, p->shift, &run->at.x, &run->at.dx, &run->at.ddx, &xlo, &xhi) &&
                  horizontal(w, 1, p->shift, &run->at.y, &run->at.dy, &run->at.ddy, &ylo, &yhi);
+    if (!run->valid) {
+        /* a fixed position stepped harmlessly by the loops that ignore it */
+        zc_stepper none = {0, 0, 0, 0, 0, 0};
+        run->at = none;
+        xlo = xhi = ylo = yhi = 0;
+    }
     run->inside = run->valid && xlo >= x_min && xhi < x_end && ylo >= x_min && yhi < y_end;
+    /* a pixel's taps are columns floor(x) and floor(x) + 1: all outside when x < -1 or
+       x >= W (likewise rows) */
+    run->outside = run->valid && (xhi < x_min - 65536 || xlo >= x_end + 65536 ||
+                                  yhi < x_min - 65536 || ylo >= y_end + 65536);
 }
 
 /* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
@@ -370,13 +318,21 @@ static long pixel_index(uint32_t v)
 
 /* ------------------------------------------------------------------ step choice */
 
+/* Does bilinear sampling at source (col, row) read any pixel of the image? */
+static int samples_image(const zc_remap *p, zc_real col, zc_real row)
+{
+    return col > -1 && row > -1 && col < (zc_real)p->cfg.src_width &&
+           row < (zc_real)p->cfg.src_height;
+}
+
 /*
  * Largest distance between the interpolated and the exact position at the probe points of
  * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
  * step/4 and 3 step/4 (where the third-order error left by the curvature correction
  * peaks), the centre on the middle row. The run is built as walk_row builds it. Returns
- * a negative value if the model is not invertible at a probe point of a valid cell, or is
- * invertible at one of a cell with an invalid node (both: the cell straddles a fold).
+ * a negative value where the cell straddles a fold in a way that matters: the model is
+ * not invertible at a probe point of a valid cell that samples the image, or is, with a
+ * source inside the image, at one of a cell with an invalid node.
  */
 static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
 {
@@ -392,20 +348,34 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
         w[i] = vnode(p, rows, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
     make_run(p, w, n, &r);
     for (i = 0; i < r.count; i++, step_once(&r.at)) {
-        zc_real col, row_e, ec, er, e;
+        zc_real col, row_e, ic, ir, ec, er, e;
         int st;
         if (t == 2 * q ? i != 2 * q : (i != q && i != 3 * q))
             continue;
         st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
                           &col, &row_e);
-        /* a cell with an invalid node is filled with the constant: fine where the model is
-           not invertible either, not where it is (a finer grid keeps those pixels) */
-        if (!r.valid)
-            return st == ZC_OK ? -1 : 0;
-        if (st != ZC_OK)
+        /* A cell with an invalid node is filled with the constant: fine where the model is
+           not invertible either or the pixel's source is outside the image anyway, not
+           where it would sample the image (a finer grid keeps those pixels). A valid cell
+           with a point beyond a fold is fine if the whole cell samples outside the image. */
+        if (!r.valid) {
+            if (st == ZC_OK && samples_image(p, col, row_e))
+                return -1;
+            continue;
+        }
+        if (st != ZC_OK) {
+            if (r.outside)
+                continue;
             return -1;
-        ec = (zc_real)((uint32_t)(r.at.x >> 16) >> 8) / 256 - ZC_BIAS - col;
-        er = (zc_real)((uint32_t)(r.at.y >> 16) >> 8) / 256 - ZC_BIAS - row_e;
+        }
+        ic = (zc_real)((uint32_t)(r.at.x >> 16) >> 8) / 256 - ZC_BIAS;
+        ir = (zc_real)((uint32_t)(r.at.y >> 16) >> 8) / 256 - ZC_BIAS;
+        /* both positions sample nothing of the image: the pixel is the constant either way
+           (near a fold, where the inverse is steep, the error may be large there) */
+        if (!samples_image(p, col, row_e) && !samples_image(p, ic, ir))
+            continue;
+        ec = ic - col;
+        er = ir - row_e;
         e = ZC_SQRT(ec * ec + er * er);
         if (e > worst)
             worst = e;
@@ -554,7 +524,7 @@ typedef struct sample_ctx {
         const size_t count = r->count;                                                     \
         zc_stepper s = r->at;                                                              \
         size_t i;                                                                          \
-        if (!r->valid) {                                                                   \
+        if (!r->valid || r->outside) {                                                     \
             for (i = 0; i < count; i++)                                                    \
                 out[i] = (T)p->cfg.outside;                                                \
         } else if (r->inside) {                                                            \

@@ -207,11 +207,20 @@ static void assert_close_to_reference(comparison c)
 
 /* ------------------------------------------------------------------ coordinates */
 
+/* Does bilinear sampling at o-xy (x, y) read any pixel of the source? */
+static int samples_source(const zc_remap_config *c, double x, double y)
+{
+    return x > -1 && y > -1 && x < (double)c->src_width && y < (double)c->src_height;
+}
+
 /*
  * Largest distance between the positions the sampler uses and zc_distort_point's, over
- * every pixel of the region where the model is invertible.
+ * every pixel of the region where the model is invertible (with `relevant_only`, only
+ * where one of the two positions samples the source: elsewhere the output is the
+ * constant either way).
  */
-static double worst_coordinate_error(const zc_remap_config *c, unsigned *step)
+static double worst_coordinate_error_of(const zc_remap_config *c, unsigned *step,
+                                        int relevant_only)
 {
     zc_real *xy = malloc(2 * c->roi_width * sizeof *xy);
     void *work = malloc(zc_remap_work_size(c->roi_width));
@@ -226,7 +235,9 @@ static double worst_coordinate_error(const zc_remap_config *c, unsigned *step)
         assert_int_equal(zc_remap_source_coords(&plan, j, xy, 2 * c->roi_width), ZC_OK);
         for (i = 0; i < c->roi_width; i++) {
             double x, y;
-            if (exact_source(c, c->roi_col + i, c->roi_row + j, &x, &y)) {
+            if (exact_source(c, c->roi_col + i, c->roi_row + j, &x, &y) &&
+                (!relevant_only || samples_source(c, x, y) ||
+                 samples_source(c, xy[2 * i], xy[2 * i + 1]))) {
                 const double e = hypot(xy[2 * i] - x, xy[2 * i + 1] - y);
                 if (e > worst)
                     worst = e;
@@ -238,41 +249,45 @@ static double worst_coordinate_error(const zc_remap_config *c, unsigned *step)
     return worst;
 }
 
+static double worst_coordinate_error(const zc_remap_config *c, unsigned *step)
+{
+    return worst_coordinate_error_of(c, step, 0);
+}
+
+/* Measure and print the worst coordinate error of a configuration; assert the 0.02 px
+   target and that the grid stays coarse (not per-pixel in disguise). */
+static void assert_coordinates_within_0_02_px(const zc_remap_config *c, const char *what,
+                                              unsigned min_step)
+{
+    unsigned step;
+    const double e = worst_coordinate_error(c, &step);
+    print_message("      %s: grid step %u, worst coordinate error %.5f px\n", what, step, e);
+    assert_true(e <= 0.02);
+    assert_true(step >= min_step);
+}
+
 static void coordinates_within_0_02_px_vga(void **state)
 {
     zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U8);
-    unsigned step;
-    double e;
     (void)state;
-    e = worst_coordinate_error(&c, &step);
-    print_message("      640x480: grid step %u, worst coordinate error %.5f px\n", step, e);
-    assert_true(e <= 0.02);
-    assert_true(step >= 8); /* a coarse grid is the point: not per-pixel in disguise */
+    assert_coordinates_within_0_02_px(&c, "640x480", 16);
 }
 
 static void coordinates_within_0_02_px_hd_strong_barrel(void **state)
 {
     zc_remap_config c = config_for(hd_lens(), 1920, 1080, ZC_PIXEL_U8);
-    unsigned step;
-    double e;
     (void)state;
-    e = worst_coordinate_error(&c, &step);
-    print_message("      1920x1080: grid step %u, worst coordinate error %.5f px\n", step, e);
-    assert_true(e <= 0.02);
+    assert_coordinates_within_0_02_px(&c, "1920x1080", 16);
 }
 
 static void coordinates_within_0_02_px_wider_output_camera(void **state)
 {
     zc_remap_config c = config_for(hd_lens(), 1920, 1080, ZC_PIXEL_U8);
-    unsigned step;
-    double e;
     (void)state;
     c.dst_cam.fx = c.dst_cam.fy = 1100; /* wider field than the source: corners fall outside */
     c.dst_cam.x0 = 959.5;
     c.dst_cam.y0 = 539.5;
-    e = worst_coordinate_error(&c, &step);
-    print_message("      1920x1080, output f 1100: grid step %u, worst error %.5f px\n", step, e);
-    assert_true(e <= 0.02);
+    assert_coordinates_within_0_02_px(&c, "1920x1080, output f 1100", 16);
 }
 
 /* ------------------------------------------------------------------ images */
@@ -377,6 +392,38 @@ static void other_output_camera_and_constant_outside(void **state)
     free(src);
     free(dst);
     free(work);
+    free(img);
+}
+
+static void fold_in_view_is_constant_beyond_and_accurate_before(void **state)
+{
+    /* Pincushion lens (a1 > 0) seen through a much wider output camera: beyond an ideal
+       radius of about 560 px the lens folds (no observed point maps there), so part of the
+       output has no source at all. Those pixels must be the constant, the rest match the
+       reference, and positions be within 0.02 px wherever they sample the source (near
+       the fold the inverse is steep, so the grid gets finer there: printed). */
+    zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U8);
+    uint32_t *img = make_image(640, 480, SCENE_U8);
+    uint64_t work[1024];
+    zc_remap plan;
+    double x, y;
+    (void)state;
+    assert_true(zc_remap_work_size(640) <= sizeof work);
+    c.src_cam.a1 = 0.02;
+    c.src_cam.a2 = c.src_cam.a3 = 0;
+    c.dst_cam.fx = c.dst_cam.fy = 330;
+    c.outside = 99;
+    assert_false(exact_source(&c, 0, 0, &x, &y)); /* the corner is beyond the fold */
+    assert_true(exact_source(&c, 320, 240, &x, &y));
+    assert_close_to_reference(remap_and_compare(&c, img, 16));
+    assert_int_equal(zc_remap_init(&plan, &c, work, sizeof work), ZC_OK);
+    {
+        unsigned step;
+        const double e = worst_coordinate_error_of(&c, &step, 1);
+        print_message("      fold in view: grid step %u, worst error where it matters %.5f px\n",
+                      step, e);
+        assert_true(e <= 0.02);
+    }
     free(img);
 }
 
@@ -523,6 +570,7 @@ int main(void)
         cmocka_unit_test(u16_flat_bright_image_exact),
         cmocka_unit_test(roi_matches_exact_reference),
         cmocka_unit_test(other_output_camera_and_constant_outside),
+        cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
         cmocka_unit_test(band_order_does_not_matter),
         cmocka_unit_test(init_rejects_bad_config_without_writing),
         cmocka_unit_test(rows_reject_bad_buffers_without_writing),

@@ -55,22 +55,28 @@ static unsigned scene(int i, int j, int bits16)
     return bits16 ? (unsigned)floor(v * 257 + 0.5) : (unsigned)floor(v + 0.5);
 }
 
-static void emit_doubles(FILE *f, const char *name, const double *v, int n)
+/* One C array of `ctype` from doubles (integers print exactly with %.17g). */
+static void emit_array(FILE *f, const char *ctype, const char *name, const double *v, int n)
 {
     int i;
-    fprintf(f, "static const double %s[%d] = {", name, n);
+    fprintf(f, "static const %s %s[%d] = {", ctype, name, n);
     for (i = 0; i < n; i++)
-        fprintf(f, "%s%.17g", i == 0 ? "\n    " : i % 4 ? ", " : ",\n    ", v[i]);
+        fprintf(f, "%s%.17g", i == 0 ? "\n    " : i % 8 ? ", " : ",\n    ", v[i]);
     fprintf(f, "\n};\n");
+}
+
+static void emit_doubles(FILE *f, const char *name, const double *v, int n)
+{
+    emit_array(f, "double", name, v, n);
 }
 
 static void emit_ints(FILE *f, const char *name, const int *v, int n)
 {
+    static double d[QV_IMG_W * QV_IMG_H];
     int i;
-    fprintf(f, "static const int %s[%d] = {", name, n);
     for (i = 0; i < n; i++)
-        fprintf(f, "%s%d", i == 0 ? "\n    " : i % 16 ? ", " : ",\n    ", v[i]);
-    fprintf(f, "\n};\n");
+        d[i] = v[i];
+    emit_array(f, "int", name, d, n);
 }
 
 static void emit_table(FILE *f, const char *name, const double (*rows)[11], int n, int width)

@@ -211,6 +211,22 @@ static int call_world_to_camera(void *c)
     return zc_world_to_camera(&m->ps, m->X, m->out);
 }
 
+/*
+ * One direction of the distortion on its own: put the host's point `from` into (*x, *y),
+ * run fn (measured under `name` when not NULL), compare (a, b) with the host's `to`.
+ */
+static int one_way(model_ctx *m, zc_real *x, zc_real *y, const double *from, const double *to,
+                   const char *name, call_fn fn, double *worst)
+{
+    int st;
+    *x = (zc_real)from[0];
+    *y = (zc_real)from[1];
+    st = name ? measured(name, fn, m) : fn(m);
+    track(m->a, to[0], worst);
+    track(m->b, to[1], worst);
+    return st == ZC_OK;
+}
+
 static void model_tests(void)
 {
     static model_ctx m;
@@ -241,24 +257,16 @@ static void model_tests(void)
                     track(m.x, qv_obs[2 * n], &w_obs);
                     track(m.y, qv_obs[2 * n + 1], &w_obs);
                     /* undistort the host's observed point (rounded to float as the host did) */
-                    m.x = (zc_real)qv_obs[2 * n];
-                    m.y = (zc_real)qv_obs[2 * n + 1];
-                    status_ok &= (first ? measured("zc_undistort_point", call_undistort, &m)
-                                        : call_undistort(&m)) == ZC_OK;
-                    track(m.a, qv_undist[2 * n], &w_und);
-                    track(m.b, qv_undist[2 * n + 1], &w_und);
+                    status_ok &= one_way(&m, &m.x, &m.y, qv_obs + 2 * n, qv_undist + 2 * n,
+                                         first ? "zc_undistort_point" : 0, call_undistort, &w_und);
                     if (first)
                         (void)measured("zc_distortion", call_distortion, &m);
                 }
                 if (m.st_ideal == ZC_OK && qv_st_ideal[n] == ZC_OK) {
                     track(m.u, qv_ideal[2 * n], &w_ideal);
                     track(m.v, qv_ideal[2 * n + 1], &w_ideal);
-                    m.u = (zc_real)qv_ideal[2 * n];
-                    m.v = (zc_real)qv_ideal[2 * n + 1];
-                    status_ok &= (first ? measured("zc_distort_point", call_distort, &m)
-                                        : call_distort(&m)) == ZC_OK;
-                    track(m.a, qv_redist[2 * n], &w_dist);
-                    track(m.b, qv_redist[2 * n + 1], &w_dist);
+                    status_ok &= one_way(&m, &m.u, &m.v, qv_ideal + 2 * n, qv_redist + 2 * n,
+                                         first ? "zc_distort_point" : 0, call_distort, &w_dist);
                 }
                 m.xy[2 * q] = (zc_real)qv_obs[2 * n];
                 m.xy[2 * q + 1] = (zc_real)qv_obs[2 * n + 1];

@@ -25,12 +25,14 @@
  *   index, stepped by forward differences in 64-bit fixed point; the sampler rounds
  *   positions to 1/256 px. zc_remap_init chooses the largest step in
  *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation
- *   error, measured against the exact model at probe points of the grid cells of a few
- *   rows of cells (the first, the last and three between them: the corners of the
- *   region, where a polynomial lens curves most, included), is at most
+ *   error, measured against the exact model at probe points of 17 spread grid cells (both
+ *   ends included) of 9 spread rows of cells (first and last included: the corners of
+ *   the region, where a polynomial lens curves most), is at most
  *   ZC_REMAP_PROBE_TOL_PX. The total coordinate error including the 1/256 rounding stays
- *   within 0.02 px (tests/lib/test_remap.c measures it at every pixel). Four rows of grid
- *   nodes are held in working memory.
+ *   within 0.02 px (tests/lib/test_remap.c measures it at every pixel) wherever it
+ *   matters: points whose exact and interpolated positions both sample nothing of the
+ *   source (more than a pixel outside it) are the constant either way and are not probed.
+ *   Four rows of grid nodes are held in working memory.
  *   Where the distortion cannot be inverted (zc_distort_point fails: the lens folds over,
  *   far outside its image circle) a grid node is invalid and every output pixel of the
  *   grid cells touching it gets the constant `outside`.
