@@ -245,6 +245,8 @@ void bench_size(int w, int h)
                 cv_map_ms, cv_remap_ms, cv_map_bytes);
     std::printf("   %-44s %9.3f %9.3f %12zu\n", "OpenCV exact map (zc_distort_point)+remap",
                 exact_map_ms, cv_exact_remap_ms, cv_map_bytes);
+    std::printf("   (our map ms is zc_remap_init's step probe; the grid nodes themselves are computed\n"
+                "    inside zc_remap_rows and counted in its frame ms)\n");
     std::printf("   ns/pixel: ours %.2f (map work included), OpenCV remap alone %.2f, "
                 "OpenCV map+remap %.2f\n",
                 1e6 * o.frame_ms / (w * h), 1e6 * cv_remap_ms / (w * h),
