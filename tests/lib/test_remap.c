@@ -427,6 +427,37 @@ static void fold_in_view_is_constant_beyond_and_accurate_before(void **state)
     free(img);
 }
 
+static void tiny_images_and_extreme_output_cameras(void **state)
+{
+    /* 1 x 1 .. 3 x 2 sources and regions (a single grid cell, nodes beyond the image):
+       still the reference; an output camera so wide that almost every node is beyond
+       the lens's fold: the constant, without reading outside any buffer (ASan run). */
+    static const size_t sizes[][2] = {{1, 1}, {2, 1}, {1, 3}, {3, 2}, {17, 1}, {1, 17}};
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof sizes / sizeof sizes[0]; i++) {
+        zc_intrinsics cam = vga_lens();
+        zc_remap_config c;
+        uint32_t *img = make_image(sizes[i][0], sizes[i][1], SCENE_U8);
+        comparison cmp;
+        cam.x0 = (double)(sizes[i][0] - 1) / 2 + 0.3;
+        cam.y0 = (double)(sizes[i][1] - 1) / 2 - 0.2;
+        c = config_for(cam, sizes[i][0], sizes[i][1], ZC_PIXEL_U8);
+        c.outside = 50;
+        cmp = remap_and_compare(&c, img, 1);
+        assert_true(cmp.worst <= 1);
+        free(img);
+    }
+    {
+        zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U16);
+        uint32_t *img = make_image(640, 480, SCENE_U16_TOP);
+        c.dst_cam.fx = c.dst_cam.fy = 0.5; /* 1600 x wider than the lens */
+        c.outside = 4321;
+        assert_close_to_reference(remap_and_compare(&c, img, 100));
+        free(img);
+    }
+}
+
 static void band_order_does_not_matter(void **state)
 {
     /* Bands bottom-up (no node reuse) give the same bytes as one call over the frame. */
@@ -571,6 +602,7 @@ int main(void)
         cmocka_unit_test(roi_matches_exact_reference),
         cmocka_unit_test(other_output_camera_and_constant_outside),
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
+        cmocka_unit_test(tiny_images_and_extreme_output_cameras),
         cmocka_unit_test(band_order_does_not_matter),
         cmocka_unit_test(init_rejects_bad_config_without_writing),
         cmocka_unit_test(rows_reject_bad_buffers_without_writing),
