@@ -135,7 +135,9 @@ static AxisChoice choose_axis(const Grid &grid, size_t channel, Axis axis, Space
         if (c.candidates.back().second.mse < c.candidates[best].second.mse)
             best = c.candidates.size() - 1;
     }
-    const double limit = c.candidates[best].second.mse + c.candidates[best].second.mse_se;
+    // Errors below 1e-12 (relative) are rounding: every scheme that gets there is exact.
+    const double limit =
+        std::max(c.candidates[best].second.mse + c.candidates[best].second.mse_se, 1e-24);
     for (const auto &[s, st] : c.candidates)
         if (st.mse <= limit) {
             c.scheme = s;

@@ -7,6 +7,12 @@
 #include "zc_math.h"
 #include "table_format.h"
 
+#ifdef ZC_REAL_FLOAT
+#define TABLE_MIN_NORMAL FLT_MIN
+#else
+#define TABLE_MIN_NORMAL DBL_MIN
+#endif
+
 /* Names of the zc_intrinsics fields, in enum zc_table_field order (no pointers: no relocs). */
 static const char field_names[ZC_TABLE_N_FIELDS][3] = {
     "x0", "y0", "fx", "fy", "a1", "a2", "a3", "p1", "p2", "p3",
@@ -260,22 +266,25 @@ int zc_table_open(zc_table *t, const void *buf, size_t len)
 }
 
 /*
- * Where a setting falls on one axis: the cell's first node `i`, the local coordinate
- * s in [0, 1] and the cell width h (0 on a one-node axis). Sets *clamped when the setting
- * was outside the axis (or, on a one-node axis, not equal to its node).
+ * Where a setting falls on one axis: the cell's first node `i`, the offset d = x - a[i]
+ * (0 below the axis), the cell width h (0 on a one-node axis) and whether x is at or beyond
+ * the last node (local coordinate exactly 1). Sets *clamped when the setting was outside the
+ * axis (or, on a one-node axis, not equal to its node).
  */
 typedef struct axis_pos {
     size_t i;
-    zc_real s, h;
+    zc_real d, h;
+    int at_end;
 } axis_pos;
 
-static axis_pos locate(const double *a, uint32_t n, zc_real x, int *clamped)
+static inline axis_pos locate(const double *a, uint32_t n, zc_real x, int *clamped)
 {
     axis_pos p;
     size_t lo = 0, hi;
     p.i = 0;
-    p.s = 0;
+    p.d = 0;
     p.h = 0;
+    p.at_end = 0;
     if (n == 1) {
         if (x != (zc_real)a[0])
             *clamped = 1;
@@ -289,89 +298,145 @@ static axis_pos locate(const double *a, uint32_t n, zc_real x, int *clamped)
         if (x > (zc_real)a[hi])
             *clamped = 1;
         p.i = hi - 1;
-        p.s = 1;
+        p.at_end = 1;
     } else {
-        /* a[lo] < x < a[hi]: bisect to a[lo] <= x < a[lo + 1]. */
-        while (hi - lo > 1) {
-            const size_t mid = lo + (hi - lo) / 2;
-            if ((zc_real)a[mid] <= x)
-                lo = mid;
-            else
-                hi = mid;
+        /* a[0] < x < a[hi]: the last cell start a[lo] <= x, found without data-dependent
+           branches (random settings would mispredict them): a count on short axes, else a
+           bisection whose steps depend only on n (the compare becomes a select). */
+        if (hi <= 16) {
+            /* Short axis (the usual case): count the interior nodes <= x; the compares are
+               independent of each other, so they run in parallel. */
+            size_t k;
+            for (k = 1; k < hi; k++)
+                lo += (zc_real)a[k] <= x;
+        } else {
+            size_t len = hi;
+            while (len > 1) {
+                const size_t half = len / 2;
+                lo = (zc_real)a[lo + half] <= x ? lo + half : lo;
+                len -= half;
+            }
         }
         p.i = lo;
-        p.s = (x - (zc_real)a[lo]) / ((zc_real)a[lo + 1] - (zc_real)a[lo]);
-        if (p.s > 1)
-            p.s = 1; /* rounding */
+        p.d = x - (zc_real)a[lo];
     }
     p.h = (zc_real)a[p.i + 1] - (zc_real)a[p.i];
     return p;
 }
 
 /*
- * Hermite weights on one axis: w[0], w[1] multiply the values at the cell's two nodes,
- * w[2], w[3] their derivatives (the cell width h folded in):
- *   H0 = 2s^3 - 3s^2 + 1, H1 = 1 - H0, h K0 = h (s^3 - 2s^2 + s), h K1 = h (s^3 - s^2).
- * On a one-node axis (h == 0) only w[0] = 1 is used.
+ * Local coordinates sz = dz / hz, sf = df / hf in [0, 1] with one division when the product
+ * of the widths is a normal number (a division costs as much as the rest of the setup); a
+ * one-node axis has s = 0, the last node s = 1 exactly.
  */
-static void hermite_weights(const axis_pos *p, zc_real w[4])
+static inline void local_coordinates(const axis_pos *pz, const axis_pos *pf, zc_real *sz, zc_real *sf)
 {
-    const zc_real s = p->s, s2 = s * s, s3 = s2 * s;
-    w[1] = 3 * s2 - 2 * s3;
-    w[0] = 1 - w[1];
-    w[2] = p->h * (s3 - 2 * s2 + s);
-    w[3] = p->h * (s3 - s2);
+    const zc_real hz = pz->h > 0 ? pz->h : 1, hf = pf->h > 0 ? pf->h : 1, prod = hz * hf;
+    if (ZC_FINITE(prod) && prod >= TABLE_MIN_NORMAL) {
+        const zc_real inv = 1 / prod;
+        *sz = pz->d * hf * inv;
+        *sf = pf->d * hz * inv;
+    } else {
+        *sz = pz->d / hz;
+        *sf = pf->d / hf;
+    }
+    *sz = pz->at_end ? 1 : (*sz > 1 ? 1 : *sz); /* > 1 only by rounding */
+    *sf = pf->at_end ? 1 : (*sf > 1 ? 1 : *sf);
 }
 
-/* A located setting: the cell's corner node indices and the basis of both axes. */
+/*
+ * Hermite weights on one axis, for the values at the cell's two nodes (v0, v1) and for their
+ * derivatives with the cell width h folded in (d0, d1):
+ *   H0 = 2s^3 - 3s^2 + 1, H1 = 1 - H0, h K0 = h (s^3 - 2s^2 + s), h K1 = h (s^3 - s^2).
+ * On a one-node axis (h == 0, s == 0) they are (1, 0, 0, 0).
+ */
+typedef struct hermite {
+    zc_real v0, v1, d0, d1;
+} hermite;
+
+static inline hermite hermite_weights(zc_real s, zc_real h)
+{
+    const zc_real s2 = s * s, s3 = s2 * s;
+    hermite w;
+    w.v1 = 3 * s2 - 2 * s3;
+    w.v0 = 1 - w.v1;
+    w.d0 = h * (s3 - 2 * s2 + s);
+    w.d1 = h * (s3 - s2);
+    return w;
+}
+
+/*
+ * A located setting: the cell's corner node indices and the 16 patch weights, computed once
+ * per lookup and shared by every channel. w[k][q] multiplies word q of corner k's node data.
+ */
 typedef struct cell {
     size_t corner[4];            /* node index of (i,j), (i,j+1), (i+1,j), (i+1,j+1) */
-    zc_real wz[4], wf[4];        /* hermite_weights of zoom and focus */
+    zc_real w[4][4];
     zc_real tz, tf;              /* local coordinates, for bilinear sigma */
 } cell;
 
-static int locate_cell(const zc_table *t, zc_real zoom, zc_real focus, cell *c)
+static inline int locate_cell(const zc_table *t, zc_real zoom, zc_real focus, cell *c)
 {
     int clamped = 0;
     axis_pos pz, pf;
+    hermite z, f;
     size_t base;
     if (!ZC_FINITE(zoom) || !ZC_FINITE(focus))
         return ZC_ERR_INVAL;
     pz = locate(t->zoom, t->n_zoom, zoom, &clamped);
     pf = locate(t->focus, t->n_focus, focus, &clamped);
-    hermite_weights(&pz, c->wz);
-    hermite_weights(&pf, c->wf);
-    c->tz = pz.s;
-    c->tf = pf.s;
+    local_coordinates(&pz, &pf, &c->tz, &c->tf);
+    z = hermite_weights(c->tz, pz.h);
+    f = hermite_weights(c->tf, pf.h);
     /* A one-node axis has no second node: its corners repeat the first (with weight 0). */
     base = pz.i * t->n_focus + pf.i;
     c->corner[0] = base;
     c->corner[1] = base + (t->n_focus > 1);
     c->corner[2] = base + (t->n_zoom > 1 ? (size_t)t->n_focus : 0);
     c->corner[3] = c->corner[2] + (t->n_focus > 1);
+    /* Node words g, dg/dzoom, dg/dfocus, d2g/dzoom dfocus (table.h) of corner (a, b) are
+       weighted Ha Hb, h Ka Hb, k Ha Kb, h k Ka Kb. Scalars, not arrays: a vector load of two
+       separately stored halves would stall on store forwarding. */
+    c->w[0][0] = z.v0 * f.v0;
+    c->w[0][1] = z.d0 * f.v0;
+    c->w[0][2] = z.v0 * f.d0;
+    c->w[0][3] = z.d0 * f.d0;
+    c->w[1][0] = z.v0 * f.v1;
+    c->w[1][1] = z.d0 * f.v1;
+    c->w[1][2] = z.v0 * f.d1;
+    c->w[1][3] = z.d0 * f.d1;
+    c->w[2][0] = z.v1 * f.v0;
+    c->w[2][1] = z.d1 * f.v0;
+    c->w[2][2] = z.v1 * f.d0;
+    c->w[2][3] = z.d1 * f.d0;
+    c->w[3][0] = z.v1 * f.v1;
+    c->w[3][1] = z.d1 * f.v1;
+    c->w[3][2] = z.v1 * f.d1;
+    c->w[3][3] = z.d1 * f.d1;
     return clamped ? ZC_WARN_CLAMPED : ZC_OK;
 }
 
 /*
- * The 16-term bicubic Hermite patch (table.h) of one channel in its stored space.
- * Node words: g, dg/dzoom, dg/dfocus, d2g/dzoom dfocus. On a degenerate axis the corner
- * indices repeat the single node and its weights are (1, 0, 0, 0), so its derivatives
- * (finite, validated) contribute nothing.
+ * The 16-term bicubic Hermite patch (table.h) of one channel in its stored space: the dot
+ * product of the cell's weights with its four corners' node data.
+ * On a degenerate axis the corner indices repeat the single node and its weights are 0, so
+ * its derivatives (finite, validated) contribute nothing.
  */
 static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
 {
     const double *nodes = t->nodes + (size_t)channel * t->n_zoom * t->n_focus * ZC_TABLE_NODE_WORDS;
-    zc_real sum = 0;
-    int a, b;
-    for (a = 0; a < 2; a++) {
-        for (b = 0; b < 2; b++) {
-            const double *n = nodes + c->corner[2 * a + b] * ZC_TABLE_NODE_WORDS;
-            const zc_real hz = c->wz[a], kz = c->wz[2 + a], hf = c->wf[b], kf = c->wf[2 + b];
-            sum += hz * (hf * (zc_real)n[0] + kf * (zc_real)n[2]) +
-                   kz * (hf * (zc_real)n[1] + kf * (zc_real)n[3]);
-        }
-    }
-    return sum;
+    const double *n0 = nodes + c->corner[0] * ZC_TABLE_NODE_WORDS;
+    const double *n1 = nodes + c->corner[1] * ZC_TABLE_NODE_WORDS;
+    const double *n2 = nodes + c->corner[2] * ZC_TABLE_NODE_WORDS;
+    const double *n3 = nodes + c->corner[3] * ZC_TABLE_NODE_WORDS;
+    zc_real sum[ZC_TABLE_NODE_WORDS];
+    int q;
+    /* Word by word across the corners: four independent sums, each a two-level tree, that
+       the compiler can keep in vector lanes without reassociating anything. */
+    for (q = 0; q < ZC_TABLE_NODE_WORDS; q++)
+        sum[q] = (c->w[0][q] * (zc_real)n0[q] + c->w[1][q] * (zc_real)n1[q]) +
+                 (c->w[2][q] * (zc_real)n2[q] + c->w[3][q] * (zc_real)n3[q]);
+    return (sum[0] + sum[2]) + (sum[1] + sum[3]); /* pairs that sit in the same lanes */
 }
 
 static uint32_t channel_space(const zc_table *t, uint32_t channel)
@@ -380,7 +445,8 @@ static uint32_t channel_space(const zc_table *t, uint32_t channel)
 }
 
 /* Channel value at a located cell, mapped back from its space; ZC_ERR_VALUE if not finite. */
-static int channel_value(const zc_table *t, const cell *c, uint32_t channel, zc_real *value)
+static inline int channel_value(const zc_table *t, const cell *c, uint32_t channel,
+                                zc_real *value)
 {
     zc_real g = patch(t, c, channel);
     if (channel_space(t, channel) == ZC_TABLE_SPACE_LOG)
