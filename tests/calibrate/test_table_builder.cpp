@@ -1,6 +1,7 @@
 // Table builder core (calibrate/table/): derivative schemes, GRID.csv parsing and its errors,
 // node data through lib, per-channel choice by leave-one-out, 1-D grids, sigmas, --emit-c text,
 // and the `table` subcommand's exit paths.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -142,6 +143,61 @@ static void bilinear_grid_is_reproduced_through_lib(void **state)
                 assert_true(std::fabs(double(v) - f(z, fo)) < 1e-12);
             }
     }
+}
+
+static void biquadratic_grid_is_reproduced_by_the_parabolic_scheme(void **state)
+{
+    (void)state;
+    // parabolic slopes are exact for quadratics on uneven nodes, so all four node words of a
+    // biquadratic are exact and the bicubic patch reproduces it everywhere (the promise the
+    // natural spline, with its end conditions, does not make).
+    const std::vector<double> zs = {1, 4, 8, 12, 16, 20, 24, 28, 32}, fs = {1, 4, 8, 12, 16, 19, 22};
+    auto f = [](double z, double fo) {
+        return (1000 + 20 * z + 0.9 * z * z) * (1 - 0.004 * fo + 0.00005 * fo * fo);
+    };
+    BuildOptions opt;
+    opt.space = Space::value;
+    opt.scheme = Scheme::parabolic;
+    const TableImage img(build_table(grid_of(grid_text(zs, fs, f)), opt).image);
+    double worst = 0, worst_natural = 0;
+    opt.scheme = Scheme::natural;
+    const TableImage nat(build_table(grid_of(grid_text(zs, fs, f)), opt).image);
+    for (double z = 1; z <= 32; z += 0.7)
+        for (double fo = 1; fo <= 22; fo += 0.45) {
+            zc_real v, w;
+            assert_int_equal(zc_table_eval(&img.table(), 0, z, fo, &v), ZC_OK);
+            assert_int_equal(zc_table_eval(&nat.table(), 0, z, fo, &w), ZC_OK);
+            worst = std::max(worst, std::fabs(double(v) - f(z, fo)) / f(z, fo));
+            worst_natural = std::max(worst_natural, std::fabs(double(w) - f(z, fo)) / f(z, fo));
+        }
+    assert_true(worst < 1e-13);          // rounding only (values ~ 1e3)
+    assert_true(worst_natural > 1e-6);   // and the test can tell a scheme that is not exact
+}
+
+static void a_clearly_better_scheme_wins_over_the_simplest(void **state)
+{
+    (void)state;
+    // A ramp between two plateaus along zoom (a lens group running into its stops), on uneven
+    // nodes: the parabola rounds the kinks off into its neighbours, Akima keeps them local.
+    // Akima's leave-one-out error is more than one standard error below parabolic's, so the
+    // rule must take it rather than fall back to the simplest scheme.
+    std::vector<double> zs;
+    for (int i = 0; i < 12; i++)
+        zs.push_back(i + 0.3 * (i % 3));
+    auto f = [](double z, double fo) {
+        return (z < 3 ? 1.0 : z < 7 ? 1 + (z - 3) * 0.5 : 3.0) + 0.01 * fo;
+    };
+    BuildOptions opt;
+    opt.space = Space::value;
+    const ChannelChoice c = choose(grid_of(grid_text(zs, {0, 1, 2}, f, "k")), 0, opt);
+    double parabolic_mse = 0;
+    for (const auto &[s, st] : c.zoom.candidates)
+        if (s == Scheme::parabolic)
+            parabolic_mse = st.mse;
+    assert_int_equal(int(c.zoom.scheme), int(Scheme::akima));
+    assert_true(c.zoom.loo.mse + c.zoom.loo.mse_se < parabolic_mse);
+    // Along focus the channel is a straight line: every scheme is exact, the simplest is kept.
+    assert_int_equal(int(c.focus.scheme), int(Scheme::parabolic));
 }
 
 static void builder_prefers_log_space_for_exponential_growth(void **state)
@@ -307,6 +363,8 @@ int main(void)
         cmocka_unit_test(parabolic_is_exact_for_quadratics_and_natural_matches_a_known_spline),
         cmocka_unit_test(pchip_does_not_overshoot_a_step),
         cmocka_unit_test(bilinear_grid_is_reproduced_through_lib),
+        cmocka_unit_test(biquadratic_grid_is_reproduced_by_the_parabolic_scheme),
+        cmocka_unit_test(a_clearly_better_scheme_wins_over_the_simplest),
         cmocka_unit_test(builder_prefers_log_space_for_exponential_growth),
         cmocka_unit_test(grid_errors_name_the_file_row_and_column),
         cmocka_unit_test(one_dimensional_grid_and_sigmas_are_built),
