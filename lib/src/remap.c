@@ -1,0 +1,641 @@
+/*
+ * Image undistortion over a coarse grid of exact model evaluations. See zoomcal/remap.h.
+ *
+ * Fixed point: a source position (column, row) is held as an unsigned 32-bit value
+ *   v = (c + ZC_BIAS) * 2^16 + 128,   |c| < ZC_COORD_LIMIT,
+ * so every value is positive (no shifts of negative numbers), and truncating v to 1/256 px
+ * (v >> 8) rounds c to the nearest 1/256 px: the sampler's column is v >> 16 - ZC_BIAS and
+ * its weight (v >> 8) & 255. Along a run positions are stepped in 64-bit units of
+ * 2^-32 px (v << 16) by exact forward differences (the step is a power of two).
+ */
+#include <stdint.h>
+#include "zoomcal/remap.h"
+#include "zc_math.h"
+
+#define ZC_BIAS 16384                       /* pixels added before conversion */
+#define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
+#define ZC_NODE_INVALID UINT32_C(0xffffffff)
+#define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
+#define ZC_PROBE_ROWS 9                     /* cell rows probed per step tried */
+#define ZC_PROBE_CELLS 16                   /* cells probed per row, spread, ends included */
+
+/* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
+#if defined(__GNUC__)
+#define ZC_NOINLINE __attribute__((noinline))
+#else
+#define ZC_NOINLINE
+#endif
+
+static size_t bytes_per_pixel(int format)
+{
+    return format == ZC_PIXEL_U16 ? 2 : 1;
+}
+
+/* Grid cells needed to cover n output pixels (nodes at 0, s, 2s, ... reaching >= n-1). */
+static size_t cells_for(size_t n, unsigned shift)
+{
+    size_t s = (size_t)1 << shift;
+    size_t c = (n - 1 + s - 1) >> shift;
+    return c == 0 ? 1 : c;
+}
+
+/* The plan lives at the start of the working memory while zc_remap_init builds it. */
+static size_t plan_bytes(void)
+{
+    return (sizeof(zc_remap) + 7) & ~(size_t)7;
+}
+
+size_t zc_remap_work_size(size_t roi_width)
+{
+    if (roi_width == 0 || roi_width > ZC_REMAP_MAX_DIM)
+        return 0;
+    /* ZC_SLOTS node rows, (cells + 1) nodes of two uint32 each, at the smallest step */
+    return plan_bytes() +
+           ZC_SLOTS * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
+}
+
+/* Ideal source pixel (o-xy) viewing the same ray as output position (oc, orow). */
+static void ideal_source(const zc_remap *p, zc_real oc, zc_real orow, zc_real *xu, zc_real *yu)
+{
+    const zc_intrinsics *s = &p->cfg.src_cam, *d = &p->cfg.dst_cam;
+    const zc_real v = (zc_real)(p->cfg.dst_height - 1) - orow;
+    *xu = s->x0 + p->scale_x * (oc - d->x0);
+    *yu = s->y0 + p->scale_y * (v - d->y0);
+}
+
+/*
+ * Exact source position (column, row in stored-image indices) of output position
+ * (oc, orow) (stored-image indices of the full output image, fractional allowed).
+ */
+static int exact_source(const zc_remap *p, zc_real oc, zc_real orow, zc_real *col, zc_real *row)
+{
+    zc_real xu, yu, x, y;
+    int st;
+    ideal_source(p, oc, orow, &xu, &yu);
+    st = zc_distort_point(&p->cfg.src_cam, xu, yu, &x, &y);
+    if (st != ZC_OK)
+        return st;
+    *col = x;
+    *row = (zc_real)(p->cfg.src_height - 1) - y;
+    return ZC_OK;
+}
+
+/* 16.16 biased fixed point of a position component; 0 if out of range. */
+static uint32_t fixed_of(zc_real c)
+{
+    int32_t f;
+    if (!(c > -ZC_COORD_LIMIT && c < ZC_COORD_LIMIT))
+        return 0;
+    f = (int32_t)ZC_FLOOR(c * 65536 + ZC_C(0.5));
+    return (uint32_t)(f + (int32_t)ZC_BIAS * 65536 + 128);
+}
+
+/*
+ * Grid node row k (of the region of interest) into node[0 .. 2*nodes-1]: the exact
+ * source position of each node (exact_source), invalid where zc_distort_point fails or
+ * the position is beyond the coordinate limits.
+ */
+static void node_row(const zc_remap *p, size_t k, uint32_t *node)
+{
+    const zc_real orow = (zc_real)(p->cfg.roi_row + (k << p->shift));
+    size_t n;
+    for (n = 0; n < p->nodes; n++) {
+        zc_real col, row;
+        uint32_t fc = 0, fr = 0;
+        if (exact_source(p, (zc_real)(p->cfg.roi_col + (n << p->shift)), orow, &col, &row) ==
+            ZC_OK) {
+            fc = fixed_of(col);
+            fr = fixed_of(row);
+        }
+        node[2 * n] = (fc != 0 && fr != 0) ? fc : ZC_NODE_INVALID;
+        node[2 * n + 1] = (fc != 0 && fr != 0) ? fr : ZC_NODE_INVALID;
+    }
+}
+
+/* The slot holding node row r, or NULL. */
+static const uint32_t *held_row(const zc_remap *p, size_t r)
+{
+    int i;
+    for (i = 0; i < ZC_SLOTS; i++)
+        if (p->slot_row[i] == r)
+            return p->slot[i];
+    return NULL;
+}
+
+/* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k. */
+static void load_cell_row(zc_remap *p, size_t k)
+{
+    const size_t lo = k > 0 ? k - 1 : 0;
+    const size_t hi = k + 2 < p->node_rows ? k + 2 : p->node_rows - 1;
+    size_t r;
+    for (r = lo; r <= hi; r++) {
+        int i;
+        if (held_row(p, r) != NULL)
+            continue;
+        for (i = 0; i < ZC_SLOTS; i++) /* a slot not needed now: exists, 4 rows at most */
+            if (p->slot_row[i] == SIZE_MAX || p->slot_row[i] < lo || p->slot_row[i] > hi)
+                break;
+        node_row(p, r, p->slot[i]);
+        p->slot_row[i] = r;
+    }
+}
+
+/* ------------------------------------------------------------------ runs */
+
+/*
+ * Position of pixel i along a run: x(i) = x(0) + i dx + i(i-1)/2 ddx, in 2^-32 px
+ * (biased), stepped by forward differences; likewise y.
+ */
+typedef struct zc_stepper {
+    int64_t x, dx, ddx, y, dy, ddy;
+} zc_stepper;
+
+static void step_once(zc_stepper *s)
+{
+    s->x += s->dx;
+    s->dx += s->ddx;
+    s->y += s->dy;
+    s->dy += s->ddy;
+}
+
+/*
+ * One run of output pixels along a row within one grid cell. valid == 0: the cell has an
+ * invalid node (or positions beyond the coordinate limits); inside != 0: every 2 x 2
+ * neighbourhood sampled lies in the source.
+ */
+typedef struct zc_run {
+    size_t col, count;
+    zc_stepper at;
+    int valid, inside, outside; /* outside: every tap of every pixel outside the source */
+} zc_run;
+
+typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
+
+/* A node's value on the current output row: one coordinate per call. */
+typedef struct zc_vnode {
+    uint32_t x, y;
+    int valid;
+} zc_vnode;
+
+static int node_valid(const uint32_t *row, size_t n)
+{
+    return row != NULL && row[2 * n] != ZC_NODE_INVALID;
+}
+
+/* Sum of the second differences at both ends of an interval (a, b), with neighbours am
+   before a and bp after b when they exist: 2x the one there is, 0 without either. */
+static int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b, int64_t bp, int have_bp)
+{
+    const int64_t lo = am - 2 * a + b, hi = a - 2 * b + bp;
+    if (have_am && have_bp)
+        return lo + hi;
+    if (have_am)
+        return 2 * lo;
+    return have_bp ? 2 * hi : 0;
+}
+
+/*
+ * Value of node column n at row t (0 .. step-1) of the cell row between node rows A and B
+ * (am above A, bp below B, NULL where absent), one coordinate c (0: column, 1: row):
+ *   v = ((h - t) A + t B) / h - t (h - t) S2 / (4 h^2),   S2 = curvature2(...)
+ * exact for quadratics in the row direction. Returns 0 when out of range.
+ */
+static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
+                    const uint32_t *bp, size_t n, int c, uint32_t t, unsigned shift,
+                    uint32_t *out)
+{
+    const int64_t h = (int64_t)1 << shift;
+    const int64_t A = a[2 * n + c], B = b[2 * n + c];
+    const int64_t S2 = curvature2(node_valid(am, n) ? am[2 * n + c] : 0, node_valid(am, n), A, B,
+                                  node_valid(bp, n) ? bp[2 * n + c] : 0, node_valid(bp, n));
+    const int64_t num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
+    if (num < 0 || (num >> (2 * shift)) >= (int64_t)ZC_NODE_INVALID)
+        return 0;
+    *out = (uint32_t)(num >> (2 * shift));
+    return 1;
+}
+
+static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
+{
+    zc_vnode v = {0, 0, 0};
+    if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n))
+        v.valid = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x) &&
+                  vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y);
+    return v;
+}
+
+/*
+ * Forward differences of x(i) = P0 + i (P1 - P0)/h - i (h - i) S2 / (4 h^2) in 2^-32 px:
+ *   x(0) = P0 2^16,  dx = ((P1 - P0) 4h - (h - 1) S2) 2^(14 - 2 shift),
+ *   ddx = S2 2^(15 - 2 shift)                       (exact: shift <= 6)
+ * and the bounds of x over the cell: the chord's ends widened by |S2| / 16 (the largest
+ * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range.
+ */
+static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, int64_t *dx,
+                      int64_t *ddx, int64_t *lo, int64_t *hi)
+{
+    const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
+    const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
+    const int64_t S2 = curvature2(c ? w[0].y : w[0].x, w[0].valid, P0, P1,
+                                  c ? w[3].y : w[3].x, w[3].valid);
+    const int64_t bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
+    *x0 = P0 * 65536;
+    *dx = ((P1 - P0) * 4 * h - (h - 1) * S2) * m;
+    *ddx = S2 * 2 * m;
+    *lo = (P0 < P1 ? P0 : P1) - bulge;
+    *hi = (P0 < P1 ? P1 : P0) + bulge;
+    return *lo >= ((int64_t)1 << 16) && *hi < (int64_t)ZC_NODE_INVALID - ((int64_t)1 << 16);
+}
+
+/* Fill a run for cell n from the node window w = P(n-1), P(n), P(n+1), P(n+2). */
+static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, zc_run *run)
+{
+    const int64_t x_min = (int64_t)ZC_BIAS << 16;
+    const int64_t x_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_width - 1) << 16;
+    const int64_t y_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_height - 1) << 16;
+    const size_t c0 = n << p->shift, c1 = c0 + p->step;
+    int64_t xlo, xhi, ylo, yhi;
+    run->col = c0;
+    run->count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
+    run->valid = w[1].valid && w[2].valid &&
+                 horizontal(w, 0, p->shift, &run->at.x, &run->at.dx, &run->at.ddx, &xlo, &xhi) &&
+                 horizontal(w, 1, p->shift, &run->at.y, &run->at.dy, &run->at.ddy, &ylo, &yhi);
+    if (!run->valid) {
+        /* a fixed position stepped harmlessly by the loops that ignore it */
+        zc_stepper none = {0, 0, 0, 0, 0, 0};
+        run->at = none;
+        xlo = xhi = ylo = yhi = 0;
+    }
+    run->inside = run->valid && xlo >= x_min && xhi < x_end && ylo >= x_min && yhi < y_end;
+    /* a pixel's taps are columns floor(x) and floor(x) + 1: all outside when x < -1 or
+       x >= W (likewise rows) */
+    run->outside = run->valid && (xhi < x_min - 65536 || xlo >= x_end + 65536 ||
+                                  yhi < x_min - 65536 || ylo >= y_end + 65536);
+}
+
+/* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
+static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
+{
+    rows[0] = k > 0 ? held_row(p, k - 1) : NULL;
+    rows[1] = held_row(p, k);
+    rows[2] = held_row(p, k + 1);
+    rows[3] = held_row(p, k + 2);
+}
+
+/*
+ * Split row `row` of the region (its cell row loaded) into runs, one per grid cell, and
+ * hand them to fn. A window of four nodes slides along the row for the curvature terms.
+ */
+static void walk_row(const zc_remap *p, size_t row, run_fn fn, void *ctx)
+{
+    const size_t k = row >> p->shift;
+    const uint32_t t = (uint32_t)(row - (k << p->shift));
+    const uint32_t *rows[4];
+    const size_t cells = p->nodes - 1;
+    zc_vnode w[4];
+    zc_run run;
+    size_t n;
+    cell_row_nodes(p, k, rows);
+    w[0] = vnode(p, rows, (size_t)-1, t); /* no node before the first: invalid */
+    w[1] = vnode(p, rows, 0, t);
+    w[2] = vnode(p, rows, 1, t);
+    w[3] = vnode(p, rows, 2, t);
+    for (n = 0; n < cells && (n << p->shift) < p->cfg.roi_width; n++) {
+        make_run(p, w, n, &run);
+        fn(p, &run, ctx);
+        w[0] = w[1];
+        w[1] = w[2];
+        w[2] = w[3];
+        w[3] = vnode(p, rows, n + 3, t);
+    }
+}
+
+/* Source pixel index of a position's fixed-point value (may be negative). */
+static long pixel_index(uint32_t v)
+{
+    return (long)(v >> 16) - ZC_BIAS;
+}
+
+/* ------------------------------------------------------------------ step choice */
+
+/* Does bilinear sampling at source (col, row) read any pixel of the image? */
+static int samples_image(const zc_remap *p, zc_real col, zc_real row)
+{
+    return col > -1 && row > -1 && col < (zc_real)p->cfg.src_width &&
+           row < (zc_real)p->cfg.src_height;
+}
+
+/*
+ * Largest distance between the interpolated and the exact position at the probe points of
+ * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
+ * step/4 and 3 step/4 (where the third-order error left by the curvature correction
+ * peaks), the centre on the middle row. The run is built as walk_row builds it. Returns
+ * a negative value where the cell straddles a fold in a way that matters: the model is
+ * not invertible at a probe point of a valid cell that samples the image, or is, with a
+ * source inside the image, at one of a cell with an invalid node.
+ */
+static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
+{
+    const size_t k = row >> p->shift, q = p->step / 4;
+    const uint32_t t = (uint32_t)(row - (k << p->shift));
+    const uint32_t *rows[4];
+    zc_vnode w[4];
+    zc_run r;
+    size_t i;
+    zc_real worst = 0;
+    cell_row_nodes(p, k, rows);
+    for (i = 0; i < 4; i++)
+        w[i] = vnode(p, rows, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
+    make_run(p, w, n, &r);
+    for (i = 0; i < r.count; i++, step_once(&r.at)) {
+        zc_real col, row_e, ic, ir, ec, er, e;
+        int st;
+        if (t == 2 * q ? i != 2 * q : (i != q && i != 3 * q))
+            continue;
+        st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
+                          &col, &row_e);
+        /* A cell with an invalid node is filled with the constant: fine where the model is
+           not invertible either or the pixel's source is outside the image anyway, not
+           where it would sample the image (a finer grid keeps those pixels). A valid cell
+           with a point beyond a fold is fine if the whole cell samples outside the image. */
+        if (!r.valid) {
+            if (st == ZC_OK && samples_image(p, col, row_e))
+                return -1;
+            continue;
+        }
+        if (st != ZC_OK) {
+            if (r.outside)
+                continue;
+            return -1;
+        }
+        ic = (zc_real)((uint32_t)(r.at.x >> 16) >> 8) / 256 - ZC_BIAS;
+        ir = (zc_real)((uint32_t)(r.at.y >> 16) >> 8) / 256 - ZC_BIAS;
+        /* both positions sample nothing of the image: the pixel is the constant either way
+           (near a fold, where the inverse is steep, the error may be large there) */
+        if (!samples_image(p, col, row_e) && !samples_image(p, ic, ir))
+            continue;
+        ec = ic - col;
+        er = ir - row_e;
+        e = ZC_SQRT(ec * ec + er * er);
+        if (e > worst)
+            worst = e;
+    }
+    return worst;
+}
+
+/*
+ * Does the step 1 << shift keep the interpolation error within tolerance at the probe
+ * points of ZC_PROBE_CELLS spread cells (both ends included) of ZC_PROBE_ROWS spread cell
+ * rows (first and last included)? Uses the real interpolation over the plan's own slots.
+ * Cells straddling a fold count as failing unless `last` (the smallest step: accepted
+ * there, as the fold lies outside the lens's image circle and so, in practice, outside
+ * the source; at most one such cell's width next to the fold becomes the constant).
+ */
+static int step_is_fine(zc_remap *p, unsigned shift, int last)
+{
+    const size_t cy = cells_for(p->cfg.roi_height, shift);
+    size_t cells, j, i, n;
+    p->shift = shift;
+    p->step = 1u << shift;
+    p->nodes = cells_for(p->cfg.roi_width, shift) + 1;
+    p->node_rows = cy + 1;
+    cells = p->nodes - 1;
+    for (i = 0; i < ZC_SLOTS; i++) {
+        p->slot[i] = (uint32_t *)((unsigned char *)p + plan_bytes()) + i * 2 * p->nodes;
+        p->slot_row[i] = SIZE_MAX;
+    }
+    for (j = 0; j < ZC_PROBE_ROWS; j++) {
+        const size_t k = (cy - 1) * j / (ZC_PROBE_ROWS - 1);
+        load_cell_row(p, k);
+        for (i = 1; i <= 3; i++) {
+            const size_t row = (k << shift) + i * (p->step / 4);
+            for (n = 0; n < cells && row < p->cfg.roi_height; n++) {
+                zc_real e;
+                if (n % (cells / ZC_PROBE_CELLS + 1) != 0 && n + 1 != cells)
+                    continue;
+                e = probe_cell(p, row, n);
+                if (e > (zc_real)ZC_REMAP_PROBE_TOL_PX || (e < 0 && !last))
+                    return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+static unsigned log2_of(unsigned v)
+{
+    unsigned s = 0;
+    while ((1u << (s + 1)) <= v)
+        s++;
+    return s;
+}
+
+/* ------------------------------------------------------------------ init */
+
+static int dst_camera_ok(const zc_intrinsics *d)
+{
+    return ZC_FINITE(d->x0) && ZC_FINITE(d->y0) && ZC_FINITE(d->fx) && ZC_FINITE(d->fy) &&
+           d->fx > 0 && d->fy > 0;
+}
+
+static int dim_ok(size_t v)
+{
+    return v >= 1 && v <= ZC_REMAP_MAX_DIM;
+}
+
+static int config_ok(const zc_remap_config *c)
+{
+    if (zc_intrinsics_check(&c->src_cam) != ZC_OK || !dst_camera_ok(&c->dst_cam))
+        return 0;
+    if (!dim_ok(c->src_width) || !dim_ok(c->src_height) || !dim_ok(c->dst_width) ||
+        !dim_ok(c->dst_height) || !dim_ok(c->roi_width) || !dim_ok(c->roi_height))
+        return 0;
+    if (c->roi_col > c->dst_width - c->roi_width || c->roi_row > c->dst_height - c->roi_height)
+        return 0;
+    if (c->format == ZC_PIXEL_U8)
+        return c->outside <= 255;
+    if (c->format == ZC_PIXEL_U16)
+        return c->outside <= 65535;
+    return 0;
+}
+
+int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t work_size)
+{
+    zc_remap *p = (zc_remap *)work; /* built in place, copied to *plan when complete */
+    const unsigned min_shift = log2_of(ZC_REMAP_MIN_STEP);
+    unsigned shift;
+    if (plan == NULL || cfg == NULL || work == NULL || !config_ok(cfg))
+        return ZC_ERR_INVAL;
+    if (((uintptr_t)work & 7) != 0)
+        return ZC_ERR_INVAL;
+    if (work_size < zc_remap_work_size(cfg->roi_width))
+        return ZC_ERR_NOSPACE;
+    if (!ZC_FINITE(cfg->src_cam.fx / cfg->dst_cam.fx) || !ZC_FINITE(cfg->src_cam.fy / cfg->dst_cam.fy) ||
+        !(cfg->src_cam.fx / cfg->dst_cam.fx > 0) || !(cfg->src_cam.fy / cfg->dst_cam.fy > 0))
+        return ZC_ERR_INVAL;
+    p->cfg = *cfg;
+    p->scale_x = cfg->src_cam.fx / cfg->dst_cam.fx;
+    p->scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
+    p->ready = 0;
+    for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
+        if (step_is_fine(p, shift, shift == min_shift))
+            break;
+        if (shift == min_shift)
+            return ZC_ERR_NOCONV;
+    }
+    p->ready = ZC_REMAP_READY;
+    *plan = *p; /* its slots point into work, after the copy built there */
+    return ZC_OK;
+}
+
+/* ------------------------------------------------------------------ rows */
+
+typedef struct sample_ctx {
+    const unsigned char *src;
+    size_t src_stride;
+    unsigned char *dst; /* first pixel of the output row */
+} sample_ctx;
+
+/*
+ * Bilinear sampling of one run, for one pixel type T with accumulator ACC. Weights are
+ * 8-bit (1/256 px): top = (p00 << 8) + (p01 - p00) fx, in [0, max << 8];
+ * out = ((top << 8) + (bot - top) fy + 2^15) >> 16, up to 65535 * 2^16 for 16-bit pixels
+ * (hence a 64-bit ACC there; 32 bits suffice for 8-bit). Inside the image the bias is
+ * removed once per run, so the fast loop indexes with plain shifts.
+ */
+#define ZC_DEFINE_SAMPLER(NAME, T, ACC)                                                     \
+    static uint32_t NAME##_tap(const zc_remap *p, const sample_ctx *c, long x, long y)     \
+    {                                                                                      \
+        if (x < 0 || y < 0 || x >= (long)p->cfg.src_width || y >= (long)p->cfg.src_height) \
+            return p->cfg.outside;                                                         \
+        return ((const T *)(c->src + (size_t)y * c->src_stride))[x];                       \
+    }                                                                                      \
+    static T NAME##_blend(int32_t p00, int32_t p01, int32_t p10, int32_t p11, int32_t fx,  \
+                          int32_t fy)                                                      \
+    {                                                                                      \
+        const int32_t top = (p00 << 8) + (p01 - p00) * fx;                                 \
+        const int32_t bot = (p10 << 8) + (p11 - p10) * fx;                                 \
+        return (T)((((ACC)top << 8) + (ACC)(bot - top) * fy + 32768) >> 16);               \
+    }                                                                                      \
+    static void NAME(const zc_remap *p, const zc_run *r, void *vctx)                       \
+    {                                                                                      \
+        const sample_ctx *c = (const sample_ctx *)vctx;                                    \
+        T *out = (T *)c->dst + r->col;                                                     \
+        const size_t count = r->count;                                                     \
+        zc_stepper s = r->at;                                                              \
+        size_t i;                                                                          \
+        if (!r->valid || r->outside) {                                                     \
+            for (i = 0; i < count; i++)                                                    \
+                out[i] = (T)p->cfg.outside;                                                \
+        } else if (r->inside) {                                                            \
+            const unsigned char *src = c->src;                                             \
+            const size_t stride = c->src_stride;                                           \
+            s.x -= (int64_t)ZC_BIAS << 32;                                                 \
+            s.y -= (int64_t)ZC_BIAS << 32;                                                 \
+            for (i = 0; i < count; i++, step_once(&s)) {                                   \
+                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
+                const T *r0 = (const T *)(src + (yv >> 16) * stride) + (xv >> 16);         \
+                const T *r1 = (const T *)((const unsigned char *)r0 + stride);             \
+                out[i] = NAME##_blend(r0[0], r0[1], r1[0], r1[1], (int32_t)((xv >> 8) & 255), \
+                                      (int32_t)((yv >> 8) & 255));                         \
+            }                                                                              \
+        } else {                                                                           \
+            for (i = 0; i < count; i++, step_once(&s)) {                                   \
+                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
+                const long ix = pixel_index(xv), iy = pixel_index(yv);                     \
+                out[i] = NAME##_blend(                                                     \
+                    (int32_t)NAME##_tap(p, c, ix, iy), (int32_t)NAME##_tap(p, c, ix + 1, iy), \
+                    (int32_t)NAME##_tap(p, c, ix, iy + 1),                                 \
+                    (int32_t)NAME##_tap(p, c, ix + 1, iy + 1), (int32_t)((xv >> 8) & 255), \
+                    (int32_t)((yv >> 8) & 255));                                           \
+            }                                                                              \
+        }                                                                                  \
+    }
+
+ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t)
+ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t)
+
+/* Bytes needed to hold `rows` rows of `row_bytes` with the given stride; 0 on overflow. */
+static size_t span_bytes(size_t rows, size_t stride, size_t row_bytes)
+{
+    if (rows - 1 > 0 && stride > ((size_t)-1 - row_bytes) / (rows - 1))
+        return 0;
+    return (rows - 1) * stride + row_bytes;
+}
+
+static int plan_ok(const zc_remap *p)
+{
+    return p != NULL && p->ready == ZC_REMAP_READY;
+}
+
+int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_stride,
+                  size_t first_row, size_t n_rows, void *dst, size_t dst_size,
+                  size_t dst_stride)
+{
+    size_t bpp, src_row, dst_row, need, r;
+    sample_ctx ctx;
+    if (!plan_ok(plan) || src == NULL || dst == NULL)
+        return ZC_ERR_INVAL;
+    bpp = bytes_per_pixel(plan->cfg.format);
+    if (n_rows == 0 || first_row >= plan->cfg.roi_height ||
+        n_rows > plan->cfg.roi_height - first_row)
+        return ZC_ERR_INVAL;
+    src_row = plan->cfg.src_width * bpp;
+    dst_row = plan->cfg.roi_width * bpp;
+    if (src_stride < src_row || dst_stride < dst_row)
+        return ZC_ERR_INVAL;
+    if (bpp == 2 && ((((uintptr_t)src | (uintptr_t)dst) & 1) != 0 ||
+                     ((src_stride | dst_stride) & 1) != 0))
+        return ZC_ERR_INVAL;
+    need = span_bytes(plan->cfg.src_height, src_stride, src_row);
+    if (need == 0 || src_size < need)
+        return ZC_ERR_NOSPACE;
+    need = span_bytes(n_rows, dst_stride, dst_row);
+    if (need == 0 || dst_size < need)
+        return ZC_ERR_NOSPACE;
+    ctx.src = (const unsigned char *)src;
+    ctx.src_stride = src_stride;
+    for (r = 0; r < n_rows; r++) {
+        ctx.dst = (unsigned char *)dst + r * dst_stride;
+        load_cell_row(plan, (first_row + r) >> plan->shift);
+        walk_row(plan, first_row + r, bpp == 2 ? sample_run_u16 : sample_run_u8, &ctx);
+    }
+    return ZC_OK;
+}
+
+/* ------------------------------------------------------------------ coordinates */
+
+typedef struct coords_ctx {
+    zc_real *xy;
+} coords_ctx;
+
+/* The position the sampler uses, (v >> 8) / 256 - bias, in o-xy. */
+static void coords_run(const zc_remap *p, const zc_run *r, void *vctx)
+{
+    const coords_ctx *c = (const coords_ctx *)vctx;
+    const zc_real top = (zc_real)(p->cfg.src_height - 1);
+    zc_stepper s = r->at;
+    size_t i;
+    for (i = 0; i < r->count; i++, step_once(&s)) {
+        zc_real *o = c->xy + 2 * (r->col + i);
+        if (!r->valid) {
+            o[0] = o[1] = -2 * (zc_real)ZC_REMAP_MAX_DIM;
+        } else {
+            o[0] = (zc_real)((uint32_t)(s.x >> 16) >> 8) / 256 - ZC_BIAS;
+            o[1] = top - ((zc_real)((uint32_t)(s.y >> 16) >> 8) / 256 - ZC_BIAS);
+        }
+    }
+}
+
+int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
+{
+    coords_ctx ctx;
+    if (!plan_ok(plan) || xy == NULL || row >= plan->cfg.roi_height)
+        return ZC_ERR_INVAL;
+    if (n_xy / 2 < plan->cfg.roi_width)
+        return ZC_ERR_NOSPACE;
+    ctx.xy = xy;
+    load_cell_row(plan, row >> plan->shift);
+    walk_row(plan, row, coords_run, &ctx);
+    return ZC_OK;
+}
