@@ -240,7 +240,7 @@ demo: all $(DEMO_DEPS) | $(DEPS)
 
 # ---------------------------------------------------------------- cross (Cortex-M4F)
 CROSS_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DZC_REAL_FLOAT \
-	-std=c99 $(WARN) -Os -ffunction-sections -fdata-sections -fstack-usage -ffreestanding
+	-std=c99 $(WARN) -Os -ffunction-sections -fdata-sections -fstack-usage -fcallgraph-info=su -ffreestanding
 CROSS_DIR := $(BUILD)/cross
 CROSS_LIB_OBJS := $(LIB_SRCS:lib/src/%.c=$(CROSS_DIR)/lib/%.o)
 CROSS_FW_OBJS := $(FW_CORE_SRCS:firmware_tools/core/%.c=$(CROSS_DIR)/fw/%.o)
@@ -260,7 +260,7 @@ $(CROSS_DIR)/libzcfw.a: $(CROSS_FW_OBJS)
 	rm -f $@ && arm-none-eabi-ar rcs $@ $^
 
 cross: $(CROSS_DIR)/libzoomcal.a $(if $(CROSS_FW_OBJS),$(CROSS_DIR)/libzcfw.a) | $(DEPS)
-	@scripts/cross-report.sh $(CROSS_DIR)/libzoomcal.a lib $(CROSS_DIR)/lib
+	@scripts/cross-report.sh $(CROSS_DIR)/libzoomcal.a lib $(CROSS_DIR)/lib 16384 512
 	@if [ -f $(CROSS_DIR)/libzcfw.a ]; then scripts/cross-report.sh $(CROSS_DIR)/libzcfw.a firmware_tools/core $(CROSS_DIR)/fw; fi
 
 # ---------------------------------------------------------------- fuzz (clang libFuzzer)

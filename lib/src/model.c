@@ -79,7 +79,60 @@ int zc_rotation_angles(const zc_real R[9], zc_real *alpha, zc_real *beta, zc_rea
 /* Distortion coefficients prepared once per call: no division in the per-point work. */
 typedef struct dist_coefs {
     zc_real x0, y0, a1, a2, a3, asum, inv_r02, p1, p2, p3;
+    zc_real q_limit; /* the radial fold: no observed point has q >= q_limit (see below) */
 } dist_coefs;
+
+/*
+ * The radial fold. Along a ray from the principal point the ideal radius is
+ * u(t) = t (1 - B(q)), q = t^2/r0^2, with du/dt = P(q) = 1 + asum - 3 a1 q - 5 a2 q^2 - 7 a3 q^3.
+ * Observed points are physical only on the central branch, where P > 0 from the centre out
+ * to them; beyond the first zero of P the image folds over, and a second branch further out
+ * (e.g. a3 < 0) solves x - d(x) = xu too but is not an image of anything.
+ */
+static zc_real fold_poly(const dist_coefs *c, zc_real q)
+{
+    return 1 + c->asum - q * (3 * c->a1 + q * (5 * c->a2 + q * 7 * c->a3));
+}
+
+/*
+ * q_limit: the smallest critical point of P in (0, inf) at which P <= 0, or +inf (stored as
+ * the largest finite value). P has at most two critical points (roots of P' = -3 a1 - 10 a2 q
+ * - 21 a3 q^2), so P > 0 on [0, q] exactly when P(0) > 0, P(q) > 0 and q < q_limit.
+ */
+static zc_real fold_limit(const dist_coefs *c)
+{
+    zc_real crit[2], lim;
+    int n = 0, i;
+    const zc_real A = 21 * c->a3, B = 10 * c->a2, C = 3 * c->a1;
+#ifdef ZC_REAL_FLOAT
+    lim = FLT_MAX;
+#else
+    lim = DBL_MAX;
+#endif
+    if (A != 0) {
+        const zc_real disc = B * B - 4 * A * C;
+        if (disc >= 0) {
+            /* Stable roots of A q^2 + B q + C. */
+            const zc_real h = -(B + (B >= 0 ? ZC_SQRT(disc) : -ZC_SQRT(disc))) / 2;
+            crit[n++] = h / A;
+            if (h != 0)
+                crit[n++] = C / h;
+        }
+    } else if (B != 0) {
+        crit[n++] = -C / B;
+    }
+    for (i = 0; i < n; i++)
+        if (ZC_FINITE(crit[i]) && crit[i] > 0 && crit[i] < lim && !(fold_poly(c, crit[i]) > 0))
+            lim = crit[i];
+    return lim;
+}
+
+/* Is an observed point (offset xt, yt from the principal point) inside the radial fold? */
+static int inside_fold(const dist_coefs *c, zc_real xt, zc_real yt)
+{
+    const zc_real q = (xt * xt + yt * yt) * c->inv_r02;
+    return q < c->q_limit && fold_poly(c, q) > 0 && fold_poly(c, 0) > 0;
+}
 
 static void prepare(const zc_intrinsics *in, dist_coefs *c)
 {
@@ -93,6 +146,7 @@ static void prepare(const zc_intrinsics *in, dist_coefs *c)
     c->p1 = in->p1;
     c->p2 = in->p2;
     c->p3 = in->p3;
+    c->q_limit = fold_limit(c);
 }
 
 /*
@@ -172,12 +226,31 @@ int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *x
     return undistort_one(&c, x, y, xu, yu);
 }
 
+/* Newton's tolerance at an ideal point, px; float resolves about 6e-5 px at 1000 px, so
+ * there the tolerance grows with the coordinates. */
+static zc_real tolerance_at(zc_real xu, zc_real yu)
+{
+#ifdef ZC_REAL_FLOAT
+    return ZC_DISTORT_TOL_PX * (1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 1024);
+#else
+    return ZC_DISTORT_TOL_PX * (1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 65536);
+#endif
+}
+
+/* Step s after step prev (iteration it): converged when the step, or the error C s^2 it
+ * leaves in Newton's quadratic regime (C ~ s / prev^2), is below the tolerance. */
+static int converged(zc_real s, zc_real prev, zc_real tol, int it)
+{
+    return s <= tol || (it > 0 && s < ZC_C(0.25) * prev && s * s * s <= ZC_C(0.1) * tol * prev * prev);
+}
+
 /*
  * Newton on F(x) = x - d(x) - xu, J_F = I - J_d, started at x = xu (so the first step is
  * the first-order inverse xu + (I - J_d)^-1 d(xu)). A step s_k of Newton in its quadratic
  * regime leaves an error of about C s_k^2 with C ~ s_k / s_(k-1)^2; the iteration stops when
  * that predicted error, or the step itself, is below the tolerance. Every iteration checks
- * det(J_F) > 0: where it is not, the observed image folds over and there is no inverse.
+ * det(J_F) > 0: where it is not, the observed image folds over and there is no inverse; the
+ * solution must also lie inside the radial fold (inside_fold), not on an outer branch.
  */
 static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo, zc_real *yo)
 {
@@ -185,13 +258,7 @@ static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo
     int it;
     if (!ZC_FINITE(xu) || !ZC_FINITE(yu))
         return ZC_ERR_INVAL;
-    tol = ZC_DISTORT_TOL_PX;
-#ifdef ZC_REAL_FLOAT
-    /* float resolves about 6e-5 px at 1000 px: scale the tolerance with the coordinates. */
-    tol *= 1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 1024;
-#else
-    tol *= 1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 65536;
-#endif
+    tol = tolerance_at(xu, yu);
     for (it = 0; it < ZC_DISTORT_MAX_ITER; it++) {
         zc_real fx, fy, a, b, c, e, det, sx, sy, s;
         distortion_of(in, x, y, d, J);
@@ -212,7 +279,9 @@ static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo
         s = ZC_FABS(sx) > ZC_FABS(sy) ? ZC_FABS(sx) : ZC_FABS(sy);
         if (!ZC_FINITE(x) || !ZC_FINITE(y))
             return ZC_ERR_NOCONV;
-        if (s <= tol || (it > 0 && s < ZC_C(0.25) * prev && s * s * s <= ZC_C(0.1) * tol * prev * prev)) {
+        if (converged(s, prev, tol, it)) {
+            if (!inside_fold(in, x - in->x0, y - in->y0))
+                return ZC_ERR_NOCONV; /* a root beyond the fold: no physical pre-image */
             *xo = x;
             *yo = y;
             return ZC_OK;
@@ -268,15 +337,10 @@ static int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
         }
     }
     for (k = 0; k < ZC_BLOCK; k++) {
-        zc_real tol = ZC_DISTORT_TOL_PX;
-#ifdef ZC_REAL_FLOAT
-        tol *= 1 + (ZC_FABS(uv[2 * k]) + ZC_FABS(uv[2 * k + 1])) / 1024;
-#else
-        tol *= 1 + (ZC_FABS(uv[2 * k]) + ZC_FABS(uv[2 * k + 1])) / 65536;
-#endif
+        const zc_real tol = tolerance_at(uv[2 * k], uv[2 * k + 1]);
         if (!(mindet[k] > 0) || !ZC_FINITE(x[k]) || !ZC_FINITE(y[k]) ||
-            !(s[k] <= tol || (s[k] < ZC_C(0.25) * prev[k] &&
-                              s[k] * s[k] * s[k] <= ZC_C(0.1) * tol * prev[k] * prev[k]))) {
+            !converged(s[k], prev[k], tol, ZC_BLOCK_ITER - 1) ||
+            !inside_fold(in, x[k] - in->x0, y[k] - in->y0)) {
             ok = 0;
             break;
         }

@@ -102,9 +102,11 @@ int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *x
  * Ideal pixel -> observed pixel: solves (x, y) - d(x, y) = (xu, yu) by Newton's method.
  * Converged when the residual is below ZC_DISTORT_TOL_PX pixels (scaled by the size of the
  * coordinates in the float build). ZC_ERR_NOCONV when Newton does not converge within
- * ZC_DISTORT_MAX_ITER iterations or the mapping's Jacobian is not positive there (the
- * distortion is not invertible: the observed point would fold over). ZC_ERR_INVAL as for
- * zc_undistort_point.
+ * ZC_DISTORT_MAX_ITER iterations, the mapping's Jacobian is not positive there (the
+ * distortion is not invertible: the observed point would fold over), or the only solution
+ * lies beyond the radial fold (the first radius where the ideal radius stops growing with
+ * the observed one; an outer branch of the polynomial is not an image of anything).
+ * ZC_ERR_INVAL as for zc_undistort_point.
  */
 int zc_distort_point(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y);
 
