@@ -39,7 +39,7 @@ static void parse_header(const std::vector<std::string> &fields, int line, GridC
                              std::to_string(c + 1) + " of the header must be '" + first[c] +
                              "' (header: zoom,focus,<channel>...[,sigma_<channel>...])");
     std::vector<std::pair<std::string, int>> sigmas;
-    std::set<std::string> seen;
+    std::set<std::string> seen = {"zoom", "focus"};
     for (size_t c = 2; c < fields.size(); c++) {
         const std::string &name = fields[c];
         const int col = int(c) + 1;

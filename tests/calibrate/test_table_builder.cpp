@@ -233,6 +233,7 @@ static void grid_errors_name_the_file_row_and_column(void **state)
     expect_input_error(parse("zoom,focus\n1,1\n"), {"GRID.csv:1", "no channel"});
     expect_input_error(parse("zoom,focus,f-x\n1,1,1\n"), {"GRID.csv:1: column 3 (f-x)"});
     expect_input_error(parse("zoom,focus,fx,fx\n1,1,1,1\n"), {"column 4 (fx)", "duplicate"});
+    expect_input_error(parse("zoom,focus,zoom\n1,1,1\n"), {"column 3 (zoom)", "duplicate"});
     expect_input_error(parse("zoom,focus,fx,sigma_fy\n1,1,1,1\n"), {"column 4 (sigma_fy)", "no channel 'fy'"});
     expect_input_error(parse("zoom,focus,a_very_long_name\n1,1,1\n"), {"column 3 (a_very_long_name)", "15"});
     expect_input_error(parse("zoom,focus,fx\n1,1,1\n\n# note\n2,1,abc\n"),

@@ -291,6 +291,37 @@ static void one_zoom_row_and_a_single_node(void **state)
     assert_true(v == (zc_real)node_data[0][0]);
 }
 
+static void long_axis_is_searched_correctly(void **state)
+{
+    (void)state;
+    /* 40 uneven zoom nodes (more than the short-axis count path handles: bisection), one focus
+       node; a straight line in zoom with exact slopes is reproduced everywhere, and every node
+       and every cell interior is found. */
+    static double za[40];
+    const double focus_one[1] = {0};
+    zc_table t;
+    zc_table_channel_spec ch = {"g", ZC_TABLE_SPACE_VALUE, node_data[0], NULL};
+    for (int i = 0; i < 40; i++)
+        za[i] = 10 * i + (i % 3) * 2.5;
+    for (int i = 0; i < 40; i++) {
+        double *n = node_data[0] + i * 4;
+        n[0] = 5 - 0.25 * za[i];
+        n[1] = -0.25;
+        n[2] = n[3] = 0;
+    }
+    encode_open(&t, &ch, 1, 40, 1, za, focus_one);
+    for (int i = 0; i < 40; i++) {
+        zc_real v;
+        assert_int_equal(zc_table_eval(&t, 0, (zc_real)za[i], 0, &v), ZC_OK);
+        assert_true(v == (zc_real)node_data[0][i * 4]);
+        if (i + 1 < 40) {
+            const double z = 0.3 * za[i] + 0.7 * za[i + 1];
+            assert_int_equal(zc_table_eval(&t, 0, (zc_real)z, 0, &v), ZC_OK);
+            assert_true(fabs((double)v - (5 - 0.25 * (double)(zc_real)z)) < 400 * REAL_EPS);
+        }
+    }
+}
+
 /* ln(fx) bilinear in the log channel: the lookup returns exp of it. */
 static void log_fx(double z, double f, double o[4])
 {
@@ -654,6 +685,7 @@ int main(void)
         cmocka_unit_test(outside_the_axes_clamps_to_the_edge_and_warns),
         cmocka_unit_test(one_focus_column_is_a_curve_over_zoom),
         cmocka_unit_test(one_zoom_row_and_a_single_node),
+        cmocka_unit_test(long_axis_is_searched_correctly),
         cmocka_unit_test(lookup_fills_intrinsics_from_named_channels),
         cmocka_unit_test(lookup_without_focal_length_or_centre_is_an_error),
         cmocka_unit_test(sigma_is_bilinear_in_the_node_sigmas),
