@@ -109,6 +109,8 @@ int cmd_build(int argc, char **argv)
     }
     if (!a.positional().empty())
         throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+    if (!a.has("o"))
+        throw UsageError("missing required option -o OUT.zct");
     const std::string grid_path = a.str("grid"), out_path = a.str("o");
     BuildOptions opt;
     const std::string space = a.str("space", "auto"), method = a.str("method", "auto");
