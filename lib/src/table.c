@@ -422,6 +422,36 @@ static inline int locate_cell(const zc_table *t, zc_real zoom, zc_real focus, ce
  * On a degenerate axis the corner indices repeat the single node and its weights are 0, so
  * its derivatives (finite, validated) contribute nothing.
  */
+#if defined(__GNUC__) && defined(__SSE2__) && !defined(ZC_REAL_FLOAT)
+/* Two doubles in one register (GCC/clang vector extension, SSE2 hosts): the same sums as the
+   portable version below, in the same order, kept in registers; with plain arrays the
+   compiler's vectorized sums go through the stack and stall on store forwarding. */
+typedef double table_v2 __attribute__((vector_size(16)));
+
+static table_v2 load_v2(const double *p)
+{
+    table_v2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
+{
+    const double *nodes = t->nodes + (size_t)channel * t->n_zoom * t->n_focus * ZC_TABLE_NODE_WORDS;
+    const double *n0 = nodes + c->corner[0] * ZC_TABLE_NODE_WORDS;
+    const double *n1 = nodes + c->corner[1] * ZC_TABLE_NODE_WORDS;
+    const double *n2 = nodes + c->corner[2] * ZC_TABLE_NODE_WORDS;
+    const double *n3 = nodes + c->corner[3] * ZC_TABLE_NODE_WORDS;
+    /* lo: words 0, 1; hi: words 2, 3 */
+    const table_v2 lo = (load_v2(c->w[0]) * load_v2(n0) + load_v2(c->w[1]) * load_v2(n1)) +
+                        (load_v2(c->w[2]) * load_v2(n2) + load_v2(c->w[3]) * load_v2(n3));
+    const table_v2 hi =
+        (load_v2(c->w[0] + 2) * load_v2(n0 + 2) + load_v2(c->w[1] + 2) * load_v2(n1 + 2)) +
+        (load_v2(c->w[2] + 2) * load_v2(n2 + 2) + load_v2(c->w[3] + 2) * load_v2(n3 + 2));
+    const table_v2 sum = lo + hi;
+    return sum[0] + sum[1];
+}
+#else
 static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
 {
     const double *nodes = t->nodes + (size_t)channel * t->n_zoom * t->n_focus * ZC_TABLE_NODE_WORDS;
@@ -431,13 +461,13 @@ static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
     const double *n3 = nodes + c->corner[3] * ZC_TABLE_NODE_WORDS;
     zc_real sum[ZC_TABLE_NODE_WORDS];
     int q;
-    /* Word by word across the corners: four independent sums, each a two-level tree, that
-       the compiler can keep in vector lanes without reassociating anything. */
+    /* Word by word across the corners: four independent sums, each a two-level tree. */
     for (q = 0; q < ZC_TABLE_NODE_WORDS; q++)
         sum[q] = (c->w[0][q] * (zc_real)n0[q] + c->w[1][q] * (zc_real)n1[q]) +
                  (c->w[2][q] * (zc_real)n2[q] + c->w[3][q] * (zc_real)n3[q]);
-    return (sum[0] + sum[2]) + (sum[1] + sum[3]); /* pairs that sit in the same lanes */
+    return (sum[0] + sum[2]) + (sum[1] + sum[3]);
 }
+#endif
 
 static uint32_t channel_space(const zc_table *t, uint32_t channel)
 {
