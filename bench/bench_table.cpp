@@ -4,9 +4,9 @@
 //
 // Grid: the paper's Table 10 axes (zoom steps 1..32, focus steps 1..22) with fx from Table 10,
 // fy = 0.9999 fx (the paper's pixel ratio) and 9 smooth synthetic channels (principal point,
-// distortion, a residual) of realistic size. Heap: lib's lookups allocate nothing (libzoomcal
-// has no heap symbol, checked by `make cross`); GSL allocates only in gsl_spline2d_init, which
-// is outside the timed loops.
+// distortion, a residual) of realistic size. Heap: the program counts malloc/calloc/realloc
+// calls and fails if lib's lookups make any; GSL allocates only in gsl_spline2d_alloc/init,
+// outside the timed loops. Time: this thread's CPU time, best of interleaved runs.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +26,28 @@
 #include "zoomcal/zoomcal.h"
 
 using namespace zc::table;
+
+// Heap use, counted: this program's malloc/calloc/realloc forward to glibc's and count the
+// calls, so the benchmark can show that lib's lookups make none (glibc exports __libc_*).
+extern "C" void *__libc_malloc(size_t);
+extern "C" void *__libc_calloc(size_t, size_t);
+extern "C" void *__libc_realloc(void *, size_t);
+static size_t heap_calls = 0;
+extern "C" void *malloc(size_t n)
+{
+    heap_calls++;
+    return __libc_malloc(n);
+}
+extern "C" void *calloc(size_t n, size_t m)
+{
+    heap_calls++;
+    return __libc_calloc(n, m);
+}
+extern "C" void *realloc(void *p, size_t n)
+{
+    heap_calls++;
+    return __libc_realloc(p, n);
+}
 
 static const char *const kNames[11] = {"fx", "fy", "x0", "y0", "a1", "a2",
                                        "a3", "p1", "p2", "p3", "sigma0"};
@@ -53,6 +75,14 @@ static Grid bench_grid()
                 g.values[size_t(c)][n] = v[c];
         }
     return g;
+}
+
+// Heap calls made by one run of `body`.
+static size_t heap_calls_of(const std::function<void()> &body)
+{
+    const size_t before = heap_calls;
+    body();
+    return heap_calls - before;
 }
 
 // This thread's CPU time, ns: unlike wall time it does not count the time other processes
@@ -140,6 +170,8 @@ int main()
         }
         sink = sink + acc;
     };
+    const size_t heap_lib = heap_calls_of(lib_eval_all) + heap_calls_of(lib_lookup);
+    const size_t heap_gsl = heap_calls_of(gsl_eval);
     const std::vector<double> ns = best_ns_per_call(n, 9, {lib_eval_all, lib_lookup, gsl_eval});
     const double ns_lib = ns[0], ns_lookup = ns[1], ns_gsl = ns[2];
 
@@ -162,8 +194,13 @@ int main()
     std::printf("  ratio GSL / zoomcal lookup                 %8.2f x\n", ns_gsl / ns_lookup);
     std::printf("  fx, zoomcal vs GSL surface, max relative difference at 2000 settings: %.2f %%\n",
                 100 * max_rel_fx);
-    std::printf("  zoomcal table image: %zu bytes, no heap; GSL: %zu gsl_spline2d objects on the heap\n",
-                table->size, splines.size());
+    std::printf("  heap calls in the timed loops: zoomcal %zu, GSL %zu (GSL allocates its %zu splines "
+                "at init); zoomcal table image %zu bytes, read in place\n",
+                heap_lib, heap_gsl, splines.size(), table->size);
+    if (heap_lib != 0) {
+        std::fprintf(stderr, "bench_table: zoomcal lookups used the heap\n");
+        return 1;
+    }
     for (gsl_spline2d *s : splines)
         gsl_spline2d_free(s);
     gsl_interp_accel_free(xacc);
