@@ -141,7 +141,8 @@ int zc_table_open(zc_table *t, const void *buf, size_t len);
  * its axis and was clamped to the edge (on a 1-D table: when the setting of the degenerate axis
  * differs from its single node). ZC_ERR_INVAL for NULL pointers or a non-finite zoom or focus;
  * ZC_ERR_CHANNEL for a channel index outside 0 .. n_channels-1; ZC_ERR_VALUE if the result
- * is not finite (only possible in the float build, beyond float range).
+ * is not finite (an overflow: only with extreme stored numbers, or beyond float range in the
+ * float build).
  */
 int zc_table_eval(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *value);
 
@@ -239,7 +240,8 @@ typedef struct zc_table_spec {
  * ZC_ERR_* of zc_table_open reports what is wrong with the spec. ZC_ERR_INVAL for NULL spec,
  * size, axes, channels, names or nodes; ZC_ERR_SIZE for counts out of range or an image that
  * would exceed 4 GiB; ZC_ERR_CHANNEL for a name that does not fit; ZC_ERR_NOSPACE when cap is
- * smaller than the image (*size is then still set).
+ * smaller than the image (*size is then still set). On error the contents of buf are
+ * unspecified.
  */
 int zc_table_encode(const zc_table_spec *spec, void *buf, size_t cap, size_t *size);
 
