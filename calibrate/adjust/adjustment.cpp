@@ -1,0 +1,572 @@
+#include "adjust/adjustment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "adjust/collinearity.h"
+
+namespace zc::adjust {
+
+namespace {
+
+using Mat10 = Eigen::Matrix<double, kIntrinsics, kIntrinsics>;
+using Mat6 = Eigen::Matrix<double, kExtrinsics, kExtrinsics>;
+using Mat10x6 = Eigen::Matrix<double, kIntrinsics, kExtrinsics>;
+using Mat6x10 = Eigen::Matrix<double, kExtrinsics, kIntrinsics>;
+using Vec6 = Eigen::Matrix<double, kExtrinsics, 1>;
+
+// Normal equations N d = b (b = -A'W v) in block form, and their Jacobi scaling.
+struct NormalSystem {
+    Mat10 U;
+    Intrinsics bi;
+    std::vector<Mat6> V;
+    std::vector<Mat10x6> W;
+    std::vector<Vec6> be;
+    Intrinsics si;           // scale: d = s .* d_scaled
+    std::vector<Vec6> se;
+    double cost = 0;
+};
+
+// The Schur complement of the scaled system at damping lambda.
+struct SchurSystem {
+    Mat10 S;
+    Intrinsics rhs;
+    std::vector<Mat6> Vinv;     // (V_j + lambda I)^-1
+    std::vector<Mat6x10> VinvWt; // V_j^-1 W_j'
+    std::vector<Vec6> Vinvb;     // V_j^-1 b_j
+};
+
+std::string where(const Problem &p, const ImagePoint &pt)
+{
+    std::string s = p.source.empty() ? std::string("observations") : p.source;
+    if (pt.line > 0)
+        s += ":" + std::to_string(pt.line);
+    return s;
+}
+
+struct EvalFailure {
+    const ImagePoint *point = nullptr;
+    size_t image = 0;
+    int status = ZC_OK;
+};
+
+// Cost (and, with `normal`, the normal equations) at `params`. Returns false on the first
+// point the model cannot evaluate (behind the camera, invalid intrinsics).
+bool evaluate(const Problem &problem, const Parameters &params,
+              NormalSystem *normal, double *cost, EvalFailure *failure)
+{
+    const size_t m = problem.images.size();
+    const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
+    if (normal) {
+        normal->U.setZero();
+        normal->bi.setZero();
+        normal->V.assign(m, Mat6::Zero());
+        normal->W.assign(m, Mat10x6::Zero());
+        normal->be.assign(m, Vec6::Zero());
+    }
+    double total = 0;
+    Eigen::Vector2d v;
+    Jacobian2x10 Ji;
+    Jacobian2x6 Je;
+    for (size_t j = 0; j < m; j++) {
+        PoseFrame frame;
+        int st = make_pose_frame(params.poses[j], &frame);
+        if (st != ZC_OK) {
+            *failure = {nullptr, j, st};
+            return false;
+        }
+        for (const ImagePoint &pt : problem.images[j].points) {
+            st = collinearity(in, frame, pt.X, pt.x, &v, normal ? &Ji : nullptr, normal ? &Je : nullptr);
+            if (st != ZC_OK) {
+                *failure = {&pt, j, st};
+                return false;
+            }
+            total += pt.weight * v.squaredNorm();
+            if (normal) {
+                const Jacobian2x10 wJi = pt.weight * Ji;
+                normal->U.noalias() += wJi.transpose() * Ji;
+                normal->W[j].noalias() += wJi.transpose() * Je;
+                normal->V[j].noalias() += pt.weight * Je.transpose() * Je;
+                normal->bi.noalias() -= wJi.transpose() * v;
+                normal->be[j].noalias() -= pt.weight * Je.transpose() * v;
+            }
+        }
+    }
+    if (!std::isfinite(total)) {
+        *failure = {nullptr, 0, ZC_ERR_INVAL};
+        return false;
+    }
+    *cost = total;
+    if (normal)
+        normal->cost = total;
+    return true;
+}
+
+// Removes fixed parameters (zero rows and columns) and scales to unit diagonal. Returns the
+// name of a free parameter whose column is all zero (nothing observes it), or "".
+std::string scale_system(const Problem &problem, const Options &options, NormalSystem *n)
+{
+    const auto &fx = options.fixed;
+    for (int k = 0; k < kIntrinsics; k++) {
+        if (!fx.intrinsics(k))
+            continue;
+        n->U.row(k).setZero();
+        n->U.col(k).setZero();
+        n->bi(k) = 0;
+        for (auto &W : n->W)
+            W.row(k).setZero();
+    }
+    for (size_t j = 0; j < n->V.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++) {
+            if (!fx.pose_fixed(j, k))
+                continue;
+            n->V[j].row(k).setZero();
+            n->V[j].col(k).setZero();
+            n->W[j].col(k).setZero();
+            n->be[j](k) = 0;
+        }
+    std::string unobserved;
+    auto scale_of = [&](double diag, bool fixed, ParamRef ref) {
+        if (fixed)
+            return 1.0;
+        if (!(diag > 0)) {
+            if (unobserved.empty())
+                unobserved = parameter_name(problem, ref);
+            return 1.0;
+        }
+        return 1.0 / std::sqrt(diag);
+    };
+    for (int k = 0; k < kIntrinsics; k++)
+        n->si(k) = scale_of(n->U(k, k), fx.intrinsics(k), {-1, k});
+    n->se.resize(n->V.size());
+    for (size_t j = 0; j < n->V.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            n->se[j](k) = scale_of(n->V[j](k, k), fx.pose_fixed(j, k), {int(j), k});
+    n->U = n->si.asDiagonal() * n->U * n->si.asDiagonal();
+    n->bi = n->si.cwiseProduct(n->bi);
+    for (int k = 0; k < kIntrinsics; k++)
+        if (fx.intrinsics(k))
+            n->U(k, k) = 1;
+    for (size_t j = 0; j < n->V.size(); j++) {
+        n->V[j] = n->se[j].asDiagonal() * n->V[j] * n->se[j].asDiagonal();
+        n->W[j] = n->si.asDiagonal() * n->W[j] * n->se[j].asDiagonal();
+        n->be[j] = n->se[j].cwiseProduct(n->be[j]);
+        for (int k = 0; k < kExtrinsics; k++)
+            if (fx.pose_fixed(j, k))
+                n->V[j](k, k) = 1;
+    }
+    return unobserved;
+}
+
+// Smallest eigenvalue and its eigenvector of the free part of a scaled block.
+template <int Dim>
+double smallest_eigen(const Eigen::Matrix<double, Dim, Dim> &M, const Eigen::Matrix<bool, Dim, 1> &fixed,
+                      Eigen::Matrix<double, Dim, 1> *vec)
+{
+    std::vector<int> idx;
+    for (int k = 0; k < Dim; k++)
+        if (!fixed(k))
+            idx.push_back(k);
+    vec->setZero();
+    if (idx.empty())
+        return 1;
+    Eigen::MatrixXd sub(idx.size(), idx.size());
+    for (size_t a = 0; a < idx.size(); a++)
+        for (size_t b = 0; b < idx.size(); b++)
+            sub(a, b) = M(idx[a], idx[b]);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sub);
+    for (size_t a = 0; a < idx.size(); a++)
+        (*vec)(idx[a]) = es.eigenvectors()(a, 0);
+    return es.eigenvalues()(0);
+}
+
+// Builds the message naming the parameters of a near-null direction (components of at least
+// a quarter of the largest); extrinsics that appear in many images are collapsed.
+[[noreturn]] void refuse(const Problem &problem, const std::vector<std::pair<ParamRef, double>> &dir,
+                         double eigenvalue)
+{
+    double big = 0;
+    for (const auto &d : dir)
+        big = std::max(big, std::fabs(d.second));
+    std::vector<std::string> names;
+    std::map<int, std::vector<int>> per_extrinsic;
+    for (const auto &d : dir) {
+        if (std::fabs(d.second) < 0.25 * big)
+            continue;
+        names.push_back(parameter_name(problem, d.first));
+        if (d.first.image >= 0)
+            per_extrinsic[d.first.index].push_back(d.first.image);
+    }
+    std::ostringstream msg;
+    msg << (problem.source.empty() ? std::string("observations") : problem.source)
+        << ": the geometry does not determine these parameters separately: ";
+    bool first = true;
+    for (const auto &d : dir) {
+        if (std::fabs(d.second) < 0.25 * big || d.first.image >= 0)
+            continue;
+        msg << (first ? "" : ", ") << intrinsic_name(d.first.index);
+        first = false;
+    }
+    for (const auto &e : per_extrinsic) {
+        msg << (first ? "" : ", ");
+        first = false;
+        if (e.second.size() > 3)
+            msg << extrinsic_name(e.first) << " (of " << e.second.size() << " images)";
+        else
+            for (size_t k = 0; k < e.second.size(); k++)
+                msg << (k ? ", " : "") << parameter_name(problem, {e.second[k], e.first});
+    }
+    msg << " (normal matrix near-singular: smallest normalised eigenvalue " << eigenvalue
+        << "); fix some of them (--fix) or add observations with a different geometry";
+    throw SingularError(msg.str(), names);
+}
+
+SchurSystem schur(const NormalSystem &n, const Options &options, double lambda)
+{
+    SchurSystem s;
+    const size_t m = n.V.size();
+    s.S = n.U;
+    s.rhs = n.bi;
+    for (int k = 0; k < kIntrinsics; k++)
+        if (!options.fixed.intrinsics(k))
+            s.S(k, k) += lambda;
+    s.Vinv.resize(m);
+    s.VinvWt.resize(m);
+    s.Vinvb.resize(m);
+    for (size_t j = 0; j < m; j++) {
+        Mat6 V = n.V[j];
+        for (int k = 0; k < kExtrinsics; k++)
+            if (!options.fixed.pose_fixed(j, k))
+                V(k, k) += lambda;
+        Eigen::LDLT<Mat6> ldlt(V);
+        s.Vinv[j] = ldlt.solve(Mat6::Identity());
+        s.VinvWt[j] = s.Vinv[j] * n.W[j].transpose();
+        s.Vinvb[j] = s.Vinv[j] * n.be[j];
+        s.S.noalias() -= n.W[j] * s.VinvWt[j];
+        s.rhs.noalias() -= n.W[j] * s.Vinvb[j];
+    }
+    return s;
+}
+
+// Refuses (SingularError) when a free parameter is unobserved or a scaled block is
+// near-singular; otherwise returns the undamped Schur system.
+SchurSystem checked_schur(const Problem &problem, const Options &options, const NormalSystem &n,
+                          const std::string &unobserved)
+{
+    if (!unobserved.empty())
+        throw SingularError((problem.source.empty() ? std::string("observations") : problem.source) +
+                                ": no observation depends on " + unobserved +
+                                " at these values; fix it (--fix)",
+                            {unobserved});
+    const size_t m = n.V.size();
+    static const Eigen::Matrix<bool, kExtrinsics, 1> kAllFree = Eigen::Matrix<bool, kExtrinsics, 1>::Constant(false);
+    for (size_t j = 0; j < m; j++) {
+        Vec6 vec;
+        const auto &mask = j < options.fixed.poses.size() ? options.fixed.poses[j] : kAllFree;
+        double ev = smallest_eigen<kExtrinsics>(n.V[j], mask, &vec);
+        if (ev < options.singular_threshold) {
+            std::vector<std::pair<ParamRef, double>> dir;
+            for (int k = 0; k < kExtrinsics; k++)
+                dir.push_back({{int(j), k}, vec(k)});
+            refuse(problem, dir, ev);
+        }
+    }
+    SchurSystem s = schur(n, options, 0);
+    Intrinsics vec;
+    double ev = smallest_eigen<kIntrinsics>(s.S, options.fixed.intrinsics, &vec);
+    if (ev < options.singular_threshold) {
+        // The null direction of the full system: intrinsic part vec, pose parts -V^-1 W' vec.
+        std::vector<std::pair<ParamRef, double>> dir;
+        for (int k = 0; k < kIntrinsics; k++)
+            dir.push_back({{-1, k}, vec(k)});
+        for (size_t j = 0; j < m; j++) {
+            Vec6 e = -s.VinvWt[j] * vec;
+            for (int k = 0; k < kExtrinsics; k++)
+                dir.push_back({{int(j), k}, e(k)});
+        }
+        refuse(problem, dir, ev);
+    }
+    return s;
+}
+
+struct Step {
+    Intrinsics di;
+    std::vector<Vec6> de;
+    double max_scaled = 0;
+};
+
+Step solve(const NormalSystem &n, const SchurSystem &s)
+{
+    Step st;
+    Intrinsics d = s.S.ldlt().solve(s.rhs);
+    st.max_scaled = d.cwiseAbs().maxCoeff();
+    st.di = n.si.cwiseProduct(d);
+    st.de.resize(n.V.size());
+    for (size_t j = 0; j < n.V.size(); j++) {
+        Vec6 e = s.Vinvb[j] - s.VinvWt[j] * d;
+        st.max_scaled = std::max(st.max_scaled, e.cwiseAbs().maxCoeff());
+        st.de[j] = n.se[j].cwiseProduct(e);
+    }
+    return st;
+}
+
+Parameters apply(const Parameters &p, const Step &st)
+{
+    Parameters q = p;
+    q.intrinsics += st.di;
+    for (size_t j = 0; j < q.poses.size(); j++)
+        q.poses[j] += st.de[j];
+    return q;
+}
+
+NormalSystem build_normal(const Problem &problem, const Parameters &params)
+{
+    NormalSystem n;
+    double cost;
+    EvalFailure f;
+    if (!evaluate(problem, params, &n, &cost, &f)) {
+        std::string what = f.status == ZC_ERR_BEHIND ? "is behind the camera" : "cannot be projected";
+        if (f.point)
+            throw InputError(where(problem, *f.point) + ": point '" + f.point->point + "' of image '" +
+                             problem.images[f.image].name + "' " + what +
+                             " at the current parameter values (" + zc_status_str(f.status) + ")");
+        throw InputError((problem.source.empty() ? std::string("observations") : problem.source) +
+                         ": the model cannot be evaluated at the current parameter values (" +
+                         zc_status_str(f.status) + ")");
+    }
+    return n;
+}
+
+void compute_statistics(const Problem &problem, const Options &options, Result *res)
+{
+    const size_t m = problem.images.size();
+    NormalSystem n = build_normal(problem, res->parameters);
+    std::string unobserved = scale_system(problem, options, &n);
+    SchurSystem s = checked_schur(problem, options, n, unobserved);
+    Statistics &st = res->statistics;
+
+    // Free parameters and the counts of section 3.4.
+    st.free.clear();
+    for (int k = 0; k < kIntrinsics; k++)
+        if (!options.fixed.intrinsics(k))
+            st.free.push_back({-1, k});
+    for (size_t j = 0; j < m; j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            if (!options.fixed.pose_fixed(j, k))
+                st.free.push_back({int(j), k});
+    int points = 0;
+    for (const auto &im : problem.images)
+        points += int(im.points.size());
+    st.equations = 2 * points;
+    st.unknowns = int(st.free.size());
+    st.redundancy = st.equations - st.unknowns;
+    st.relative_redundancy = double(st.redundancy) / st.equations;
+    st.sigma0 = std::sqrt(res->cost / st.redundancy);
+
+    // Cofactor blocks of the scaled system, then unscaled: C = D Cs D.
+    Mat10 Sinv = s.S.ldlt().solve(Mat10::Identity());
+    for (int k = 0; k < kIntrinsics; k++)
+        if (options.fixed.intrinsics(k)) {
+            Sinv.row(k).setZero();
+            Sinv.col(k).setZero();
+        }
+    for (size_t j = 0; j < m; j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            if (options.fixed.pose_fixed(j, k))
+                s.Vinv[j](k, k) = 0;
+    const int P = kIntrinsics + kExtrinsics * int(m);
+    Eigen::MatrixXd C(P, P);
+    Eigen::VectorXd D(P);
+    D.head<kIntrinsics>() = n.si;
+    C.topLeftCorner<kIntrinsics, kIntrinsics>() = Sinv;
+    std::vector<Mat10x6> Cie(m);
+    for (size_t j = 0; j < m; j++) {
+        D.segment<kExtrinsics>(kIntrinsics + kExtrinsics * j) = n.se[j];
+        Cie[j] = -Sinv * s.VinvWt[j].transpose();
+        C.block<kIntrinsics, kExtrinsics>(0, kIntrinsics + kExtrinsics * j) = Cie[j];
+        C.block<kExtrinsics, kIntrinsics>(kIntrinsics + kExtrinsics * j, 0) = Cie[j].transpose();
+    }
+    for (size_t j = 0; j < m; j++)
+        for (size_t k = j; k < m; k++) {
+            Mat6 B = s.VinvWt[j] * Sinv * s.VinvWt[k].transpose();
+            if (j == k)
+                B += s.Vinv[j];
+            C.block<kExtrinsics, kExtrinsics>(kIntrinsics + kExtrinsics * j, kIntrinsics + kExtrinsics * k) = B;
+            C.block<kExtrinsics, kExtrinsics>(kIntrinsics + kExtrinsics * k, kIntrinsics + kExtrinsics * j) =
+                B.transpose();
+        }
+    C = D.asDiagonal() * C * D.asDiagonal();
+
+    auto flat = [](ParamRef r) { return r.image < 0 ? r.index : kIntrinsics + kExtrinsics * r.image + r.index; };
+    const int u = st.unknowns;
+    st.cofactor.resize(u, u);
+    for (int a = 0; a < u; a++)
+        for (int b = 0; b < u; b++)
+            st.cofactor(a, b) = C(flat(st.free[a]), flat(st.free[b]));
+    st.correlation.resize(u, u);
+    for (int a = 0; a < u; a++)
+        for (int b = 0; b < u; b++)
+            st.correlation(a, b) =
+                st.cofactor(a, b) / std::sqrt(st.cofactor(a, a) * st.cofactor(b, b));
+    st.sigma_intrinsics.setZero();
+    st.sigma_poses.assign(m, Pose::Zero());
+    for (int a = 0; a < u; a++) {
+        double sg = st.sigma0 * std::sqrt(std::max(0.0, st.cofactor(a, a)));
+        if (st.free[a].image < 0)
+            st.sigma_intrinsics(st.free[a].index) = sg;
+        else
+            st.sigma_poses[st.free[a].image](st.free[a].index) = sg;
+    }
+
+    // Per observation: residual, redundancy number, w-test; per image and overall rms.
+    const zc_intrinsics in = to_zc(res->parameters.intrinsics, problem.r0);
+    st.points.assign(m, {});
+    st.rms_image.assign(m, 0);
+    double sum_all = 0;
+    for (size_t j = 0; j < m; j++) {
+        PoseFrame frame;
+        make_pose_frame(res->parameters.poses[j], &frame);
+        Eigen::Matrix<double, 16, 16> Csub;
+        const int oj = kIntrinsics + kExtrinsics * int(j);
+        Csub.topLeftCorner<10, 10>() = C.topLeftCorner<10, 10>();
+        Csub.topRightCorner<10, 6>() = C.block<10, 6>(0, oj);
+        Csub.bottomLeftCorner<6, 10>() = C.block<6, 10>(oj, 0);
+        Csub.bottomRightCorner<6, 6>() = C.block<6, 6>(oj, oj);
+        double sum = 0;
+        for (const ImagePoint &pt : problem.images[j].points) {
+            Eigen::Vector2d v;
+            Eigen::Matrix<double, 2, 16> A;
+            Jacobian2x10 Ji;
+            Jacobian2x6 Je;
+            collinearity(in, frame, pt.X, pt.x, &v, &Ji, &Je);
+            A << Ji, Je;
+            PointStatistics ps;
+            ps.residual = v;
+            for (int c = 0; c < 2; c++) {
+                double h = pt.weight * A.row(c) * Csub * A.row(c).transpose();
+                double r = std::min(1.0, std::max(0.0, 1 - h));
+                ps.redundancy(c) = r;
+                ps.w_test(c) = r > 1e-12 && st.sigma0 > 0 ? v(c) * std::sqrt(pt.weight) / (st.sigma0 * std::sqrt(r)) : 0;
+            }
+            sum += v.squaredNorm();
+            st.points[j].push_back(ps);
+        }
+        st.rms_image[j] = problem.images[j].points.empty() ? 0 : std::sqrt(sum / problem.images[j].points.size());
+        sum_all += sum;
+    }
+    st.rms = std::sqrt(sum_all / points);
+}
+
+} // namespace
+
+std::string parameter_name(const Problem &problem, ParamRef ref)
+{
+    if (ref.image < 0)
+        return intrinsic_name(ref.index);
+    const std::string img = size_t(ref.image) < problem.images.size() ? problem.images[ref.image].name
+                                                                       : std::to_string(ref.image);
+    return std::string(extrinsic_name(ref.index)) + "[" + img + "]";
+}
+
+void validate(const Problem &problem, const Options &options)
+{
+    const std::string src = problem.source.empty() ? std::string("observations") : problem.source;
+    if (problem.images.empty())
+        throw InputError(src + ": no observations");
+    if (!(problem.r0 > 0) || !std::isfinite(problem.r0))
+        throw InputError(src + ": r0 must be a positive number of pixels");
+    std::map<std::string, const ImagePoint *> world;
+    int points = 0;
+    for (const Image &im : problem.images) {
+        if (im.points.size() < 3)
+            throw InputError(src + ": image '" + im.name + "' has " + std::to_string(im.points.size()) +
+                             " points; a pose needs at least 3");
+        for (const ImagePoint &pt : im.points) {
+            if (!pt.X.allFinite() || !pt.x.allFinite())
+                throw InputError(where(problem, pt) + ": point '" + pt.point + "' has a non-finite coordinate");
+            if (!(pt.weight > 0) || !std::isfinite(pt.weight))
+                throw InputError(where(problem, pt) + ": point '" + pt.point +
+                                 "' has a weight that is not a positive finite number (sigma must be > 0)");
+            auto it = world.find(pt.point);
+            if (it == world.end()) {
+                world[pt.point] = &pt;
+            } else if ((it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
+                std::ostringstream m;
+                m.precision(10);
+                m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = " << pt.X.transpose()
+                  << " but " << where(problem, *it->second) << " gave " << it->second->X.transpose()
+                  << " for the same point id";
+                throw InputError(m.str());
+            }
+            points++;
+        }
+    }
+    int free = 0;
+    for (int k = 0; k < kIntrinsics; k++)
+        free += !options.fixed.intrinsics(k);
+    for (size_t j = 0; j < problem.images.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            free += !options.fixed.pose_fixed(j, k);
+    if (2 * points <= free)
+        throw InputError(src + ": " + std::to_string(points) + " observed points give " +
+                         std::to_string(2 * points) + " equations for " + std::to_string(free) +
+                         " free unknowns; need more equations than unknowns");
+}
+
+Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    validate(problem, options);
+    if (initial.poses.size() != problem.images.size())
+        throw std::invalid_argument("adjust: one initial pose per image is required");
+    if (!initial.intrinsics.allFinite())
+        throw InputError("adjust: non-finite initial intrinsics");
+    Result res;
+    res.parameters = initial;
+    NormalSystem n = build_normal(problem, res.parameters);
+    double lambda = 0;
+    for (res.iterations = 0; res.iterations < options.max_iterations;) {
+        std::string unobserved = scale_system(problem, options, &n);
+        (void)checked_schur(problem, options, n, unobserved);
+        res.iterations++;
+        bool accepted = false;
+        double trial = lambda;
+        Step step;
+        Parameters next;
+        for (;;) {
+            step = solve(n, schur(n, options, trial));
+            next = apply(res.parameters, step);
+            double cost = std::numeric_limits<double>::infinity();
+            EvalFailure f;
+            if (!evaluate(problem, next, nullptr, &cost, &f))
+                cost = std::numeric_limits<double>::infinity();
+            if (cost < n.cost) {
+                accepted = true;
+                lambda = trial < 1e-7 ? 0 : trial / 10;
+                break;
+            }
+            trial = trial == 0 ? 1e-4 : trial * 10;
+            if (trial > 1e10)
+                break;
+        }
+        if (!accepted) {
+            // No step reduces the cost any more: the minimum within floating-point precision.
+            res.converged = true;
+            break;
+        }
+        res.parameters = next;
+        n = build_normal(problem, res.parameters);
+        if (step.max_scaled < options.step_tolerance) {
+            res.converged = true;
+            break;
+        }
+    }
+    res.cost = n.cost;
+    if (options.statistics)
+        compute_statistics(problem, options, &res);
+    return res;
+}
+
+} // namespace zc::adjust

@@ -1,0 +1,229 @@
+#include "adjust/initial.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+namespace zc::adjust {
+
+namespace {
+
+std::string src(const Problem &p) { return p.source.empty() ? std::string("observations") : p.source; }
+
+// Unique world points (by id) as rows.
+Eigen::MatrixXd world_points(const Problem &problem)
+{
+    std::map<std::string, Eigen::Vector3d> uniq;
+    for (const auto &im : problem.images)
+        for (const auto &pt : im.points)
+            uniq.emplace(pt.point, pt.X);
+    Eigen::MatrixXd M(uniq.size(), 3);
+    int r = 0;
+    for (const auto &u : uniq)
+        M.row(r++) = u.second.transpose();
+    return M;
+}
+
+// Plane frame of a point set: centroid and orthonormal basis (rows: e1, e2, normal), and
+// the ratio of the smallest to the largest singular value of the centred points.
+struct PlaneFit {
+    Eigen::Vector3d centroid;
+    Eigen::Matrix3d basis;
+    double flatness;
+};
+
+PlaneFit fit_plane(const Eigen::MatrixXd &pts)
+{
+    PlaneFit f;
+    f.centroid = pts.colwise().mean().transpose();
+    Eigen::MatrixXd c = pts.rowwise() - f.centroid.transpose();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(c, Eigen::ComputeFullV);
+    f.basis = svd.matrixV().transpose();
+    const auto &s = svd.singularValues();
+    f.flatness = s(0) > 0 ? s(2) / s(0) : 1;
+    return f;
+}
+
+cv::Point2d to_cv_pixel(const Eigen::Vector2d &x, int height) { return {x(0), (height - 1) - x(1)}; }
+
+// 3x4 projective camera by the normalised DLT; false when the points are degenerate.
+bool dlt(const std::vector<Eigen::Vector3d> &X, const std::vector<cv::Point2d> &u, Eigen::Matrix<double, 3, 4> *P)
+{
+    const int n = int(X.size());
+    if (n < 6)
+        return false;
+    Eigen::Vector3d cX = Eigen::Vector3d::Zero();
+    Eigen::Vector2d cu = Eigen::Vector2d::Zero();
+    for (int i = 0; i < n; i++) {
+        cX += X[i];
+        cu += Eigen::Vector2d(u[i].x, u[i].y);
+    }
+    cX /= n;
+    cu /= n;
+    double sX = 0, su = 0;
+    for (int i = 0; i < n; i++) {
+        sX += (X[i] - cX).norm();
+        su += (Eigen::Vector2d(u[i].x, u[i].y) - cu).norm();
+    }
+    sX = std::sqrt(3.0) * n / sX;
+    su = std::sqrt(2.0) * n / su;
+    Eigen::MatrixXd A(2 * n, 12);
+    for (int i = 0; i < n; i++) {
+        Eigen::Vector4d Xh;
+        Xh << sX * (X[i] - cX), 1;
+        const double x = su * (u[i].x - cu(0)), y = su * (u[i].y - cu(1));
+        A.row(2 * i) << Xh.transpose(), Eigen::RowVector4d::Zero(), -x * Xh.transpose();
+        A.row(2 * i + 1) << Eigen::RowVector4d::Zero(), Xh.transpose(), -y * Xh.transpose();
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+    const auto &s = svd.singularValues();
+    if (!(s(10) > 1e-8 * s(0)))
+        return false; // a one-parameter family: coplanar or too few independent points
+    Eigen::VectorXd p = svd.matrixV().col(11);
+    Eigen::Matrix<double, 3, 4> Pn;
+    Pn << p.segment<4>(0).transpose(), p.segment<4>(4).transpose(), p.segment<4>(8).transpose();
+    Eigen::Matrix3d Tu;
+    Tu << 1 / su, 0, cu(0), 0, 1 / su, cu(1), 0, 0, 1;
+    Eigen::Matrix4d TX = Eigen::Matrix4d::Identity();
+    TX.topLeftCorner<3, 3>() *= sX;
+    TX.topRightCorner<3, 1>() = -sX * cX;
+    *P = Tu * Pn * TX;
+    return P->allFinite();
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+} // namespace
+
+ImageSize image_size_or_extent(const Problem &problem, ImageSize given)
+{
+    double mx = 0, my = 0;
+    for (const auto &im : problem.images)
+        for (const auto &pt : im.points) {
+            mx = std::max(mx, pt.x(0));
+            my = std::max(my, pt.x(1));
+        }
+    ImageSize s = given;
+    if (s.width <= 0)
+        s.width = int(std::ceil(mx)) + 1;
+    if (s.height <= 0)
+        s.height = int(std::ceil(my)) + 1;
+    return s;
+}
+
+bool target_is_planar(const Problem &problem)
+{
+    Eigen::MatrixXd pts = world_points(problem);
+    return pts.rows() < 4 || fit_plane(pts).flatness < 1e-6;
+}
+
+Parameters initial_values(const Problem &problem, ImageSize size)
+{
+    size = image_size_or_extent(problem, size);
+    const int H = size.height;
+    const size_t m = problem.images.size();
+    double fx, fy, cx, cy;
+    Eigen::MatrixXd pts = world_points(problem);
+    if (target_is_planar(problem)) {
+        PlaneFit plane = fit_plane(pts);
+        std::vector<std::vector<cv::Point3f>> obj(m);
+        std::vector<std::vector<cv::Point2f>> img(m);
+        for (size_t j = 0; j < m; j++)
+            for (const auto &pt : problem.images[j].points) {
+                Eigen::Vector3d q = plane.basis * (pt.X - plane.centroid);
+                obj[j].emplace_back(float(q(0)), float(q(1)), 0.f);
+                cv::Point2d u = to_cv_pixel(pt.x, H);
+                img[j].emplace_back(float(u.x), float(u.y));
+            }
+        cv::Mat K;
+        try {
+            K = cv::initCameraMatrix2D(obj, img, cv::Size(size.width, size.height), 1.0);
+        } catch (const cv::Exception &e) {
+            throw InputError(src(problem) + ": no initial focal length from the planar target's homographies (" +
+                             e.msg + ")");
+        }
+        fx = K.at<double>(0, 0);
+        fy = K.at<double>(1, 1);
+        cx = K.at<double>(0, 2);
+        cy = K.at<double>(1, 2);
+    } else {
+        std::vector<double> vfx, vfy, vcx, vcy;
+        for (const auto &im : problem.images) {
+            std::vector<Eigen::Vector3d> X;
+            std::vector<cv::Point2d> u;
+            for (const auto &pt : im.points) {
+                X.push_back(pt.X);
+                u.push_back(to_cv_pixel(pt.x, H));
+            }
+            Eigen::Matrix<double, 3, 4> P;
+            if (!dlt(X, u, &P))
+                continue;
+            cv::Mat Pcv, K, R, C;
+            cv::eigen2cv(P, Pcv);
+            cv::decomposeProjectionMatrix(Pcv, K, R, C);
+            K /= K.at<double>(2, 2);
+            double kfx = std::fabs(K.at<double>(0, 0)), kfy = std::fabs(K.at<double>(1, 1));
+            if (!std::isfinite(kfx) || !std::isfinite(kfy) || kfx <= 0 || kfy <= 0)
+                continue;
+            vfx.push_back(kfx);
+            vfy.push_back(kfy);
+            vcx.push_back(K.at<double>(0, 2));
+            vcy.push_back(K.at<double>(1, 2));
+        }
+        if (vfx.empty())
+            throw InputError(src(problem) + ": no image has 6 or more non-coplanar points for the DLT initial values");
+        fx = median(vfx);
+        fy = median(vfy);
+        cx = median(vcx);
+        cy = median(vcy);
+    }
+    if (!(fx > 0 && fy > 0) || !std::isfinite(cx) || !std::isfinite(cy))
+        throw InputError(src(problem) + ": initial values failed (focal length " + std::to_string(fx) + ")");
+    Parameters p;
+    p.intrinsics.setZero();
+    p.intrinsics(X0) = cx;
+    p.intrinsics(Y0) = (H - 1) - cy;
+    p.intrinsics(FX) = fx;
+    p.intrinsics(FY) = fy;
+    cv::Matx33d K(fx, 0, cx, 0, fy, cy, 0, 0, 1);
+    for (const auto &im : problem.images) {
+        std::vector<cv::Point3d> X;
+        std::vector<cv::Point2d> u;
+        for (const auto &pt : im.points) {
+            X.emplace_back(pt.X(0), pt.X(1), pt.X(2));
+            u.push_back(to_cv_pixel(pt.x, H));
+        }
+        cv::Vec3d rvec, tvec;
+        bool ok = false;
+        try {
+            ok = cv::solvePnP(X, u, K, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
+        } catch (const cv::Exception &) {
+            ok = false;
+        }
+        if (!ok)
+            throw InputError(src(problem) + ": image '" + im.name + "': no initial pose (solvePnP failed)");
+        cv::Matx33d Rcv;
+        cv::Rodrigues(rvec, Rcv);
+        const cv::Matx33d flip(1, 0, 0, 0, -1, 0, 0, 0, -1);
+        cv::Matx33d R = flip * Rcv;
+        cv::Vec3d T = -(Rcv.t() * tvec);
+        zc_real r[9];
+        for (int i = 0; i < 9; i++)
+            r[i] = R.val[i];
+        zc_real a, b, g;
+        if (zc_rotation_angles(r, &a, &b, &g) != ZC_OK)
+            throw InputError(src(problem) + ": image '" + im.name + "': initial rotation not finite");
+        Pose pose;
+        pose << T(0), T(1), T(2), a, b, g;
+        p.poses.push_back(pose);
+    }
+    return p;
+}
+
+} // namespace zc::adjust

@@ -1,0 +1,36 @@
+// Initial values for the adjustment without user guesses (the paper took them from vanishing
+// points and zooming; we use the standard closed forms).
+//
+//   - all world points coplanar: Zhang's homography method for the focal length
+//     (cv::initCameraMatrix2D, principal point at the image centre, fx = fy), in the plane's
+//     own 2-D frame;
+//   - otherwise: a DLT per image with at least 6 non-coplanar points (11-parameter projective
+//     camera, Hartley-normalised, solved by SVD), decomposed into K R [I | -T]; the median of
+//     the images' fx, fy, x0, y0;
+//   - then each pose by cv::solvePnP (SQPnP) with those intrinsics and no distortion.
+// Distortion starts at zero. OpenCV works top-left/y-down/looking along +z; the conversion is
+// conventions.md's (R_cv = diag(1,-1,-1) R, t_cv = -R_cv T, v = (H-1) - y).
+#pragma once
+
+#include "adjust/adjustment.h"
+
+namespace zc::adjust {
+
+// Image size in pixels for the initial principal point (the image centre). A non-positive
+// width or height is replaced by the observations' extent (max coordinate + 1).
+struct ImageSize {
+    int width = 0, height = 0;
+};
+
+ImageSize image_size_or_extent(const Problem &problem, ImageSize given);
+
+// Initial parameters for every image of `problem`. Throws InputError (naming the source)
+// when no image allows the closed form (no image with 6 non-coplanar points on a 3-D target,
+// homographies degenerate on a planar one) or a pose cannot be estimated.
+Parameters initial_values(const Problem &problem, ImageSize size);
+
+// True when every world point of the problem lies within 1e-6 of the target's extent of one
+// plane.
+bool target_is_planar(const Problem &problem);
+
+} // namespace zc::adjust
