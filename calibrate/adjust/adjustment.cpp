@@ -161,65 +161,83 @@ std::string scale_system(const Problem &problem, const Options &options, NormalS
     return unobserved;
 }
 
-// Smallest eigenvalue and its eigenvector of the free part of a scaled block.
+// Eigenvalues below `threshold` of the free part of a scaled block, with their eigenvectors
+// (zero at fixed parameters); the smallest eigenvalue in *smallest.
 template <int Dim>
-double smallest_eigen(const Eigen::Matrix<double, Dim, Dim> &M, const Eigen::Matrix<bool, Dim, 1> &fixed,
-                      Eigen::Matrix<double, Dim, 1> *vec)
+std::vector<Eigen::Matrix<double, Dim, 1>> null_directions(const Eigen::Matrix<double, Dim, Dim> &M,
+                                                           const Eigen::Matrix<bool, Dim, 1> &fixed,
+                                                           double threshold, double *smallest)
 {
     std::vector<int> idx;
     for (int k = 0; k < Dim; k++)
         if (!fixed(k))
             idx.push_back(k);
-    vec->setZero();
+    std::vector<Eigen::Matrix<double, Dim, 1>> out;
+    *smallest = 1;
     if (idx.empty())
-        return 1;
+        return out;
     Eigen::MatrixXd sub(idx.size(), idx.size());
     for (size_t a = 0; a < idx.size(); a++)
         for (size_t b = 0; b < idx.size(); b++)
             sub(a, b) = M(idx[a], idx[b]);
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sub);
-    for (size_t a = 0; a < idx.size(); a++)
-        (*vec)(idx[a]) = es.eigenvectors()(a, 0);
-    return es.eigenvalues()(0);
+    *smallest = es.eigenvalues()(0);
+    for (Eigen::Index e = 0; e < es.eigenvalues().size() && es.eigenvalues()(e) < threshold; e++) {
+        Eigen::Matrix<double, Dim, 1> v = Eigen::Matrix<double, Dim, 1>::Zero();
+        for (size_t a = 0; a < idx.size(); a++)
+            v(idx[a]) = es.eigenvectors()(a, e);
+        out.push_back(v);
+    }
+    return out;
 }
 
-// Builds the message naming the parameters of a near-null direction (components of at least
-// a quarter of the largest); extrinsics that appear in many images are collapsed.
-[[noreturn]] void refuse(const Problem &problem, const std::vector<std::pair<ParamRef, double>> &dir,
-                         double eigenvalue)
+using Direction = std::vector<std::pair<ParamRef, double>>;
+
+// Builds the message naming the parameters of the near-null directions (in each, the
+// components of at least a quarter of its largest); extrinsics of many images are collapsed.
+[[noreturn]] void refuse(const Problem &problem, const std::vector<Direction> &dirs, double eigenvalue)
 {
-    double big = 0;
-    for (const auto &d : dir)
-        big = std::max(big, std::fabs(d.second));
+    std::vector<ParamRef> named;
+    for (const auto &dir : dirs) {
+        double big = 0;
+        for (const auto &d : dir)
+            big = std::max(big, std::fabs(d.second));
+        for (const auto &d : dir) {
+            if (std::fabs(d.second) < 0.25 * big)
+                continue;
+            bool seen = false;
+            for (const auto &n : named)
+                seen = seen || (n.image == d.first.image && n.index == d.first.index);
+            if (!seen)
+                named.push_back(d.first);
+        }
+    }
+    std::sort(named.begin(), named.end(), [](ParamRef a, ParamRef b) {
+        return a.image != b.image ? a.image < b.image : a.index < b.index;
+    });
     std::vector<std::string> names;
     std::map<int, std::vector<int>> per_extrinsic;
-    for (const auto &d : dir) {
-        if (std::fabs(d.second) < 0.25 * big)
+    std::string list;
+    for (const auto &n : named) {
+        names.push_back(parameter_name(problem, n));
+        if (n.image >= 0)
+            per_extrinsic[n.index].push_back(n.image);
+        else
+            list += (list.empty() ? "" : ", ") + names.back();
+    }
+    for (const auto &e : per_extrinsic) {
+        if (e.second.size() > 3) {
+            list += (list.empty() ? "" : ", ") + std::string(extrinsic_name(e.first)) + " (of " +
+                    std::to_string(e.second.size()) + " images)";
             continue;
-        names.push_back(parameter_name(problem, d.first));
-        if (d.first.image >= 0)
-            per_extrinsic[d.first.index].push_back(d.first.image);
+        }
+        for (int img : e.second)
+            list += (list.empty() ? "" : ", ") + parameter_name(problem, {img, e.first});
     }
     std::ostringstream msg;
     msg << (problem.source.empty() ? std::string("observations") : problem.source)
-        << ": the geometry does not determine these parameters separately: ";
-    bool first = true;
-    for (const auto &d : dir) {
-        if (std::fabs(d.second) < 0.25 * big || d.first.image >= 0)
-            continue;
-        msg << (first ? "" : ", ") << intrinsic_name(d.first.index);
-        first = false;
-    }
-    for (const auto &e : per_extrinsic) {
-        msg << (first ? "" : ", ");
-        first = false;
-        if (e.second.size() > 3)
-            msg << extrinsic_name(e.first) << " (of " << e.second.size() << " images)";
-        else
-            for (size_t k = 0; k < e.second.size(); k++)
-                msg << (k ? ", " : "") << parameter_name(problem, {e.second[k], e.first});
-    }
-    msg << " (normal matrix near-singular: smallest normalised eigenvalue " << eigenvalue
+        << ": the geometry does not determine these parameters separately: " << list
+        << " (normal matrix near-singular: smallest normalised eigenvalue " << eigenvalue
         << "); fix some of them (--fix) or add observations with a different geometry";
     throw SingularError(msg.str(), names);
 }
@@ -264,30 +282,36 @@ SchurSystem checked_schur(const Problem &problem, const Options &options, const 
     const size_t m = n.V.size();
     static const Eigen::Matrix<bool, kExtrinsics, 1> kAllFree = Eigen::Matrix<bool, kExtrinsics, 1>::Constant(false);
     for (size_t j = 0; j < m; j++) {
-        Vec6 vec;
         const auto &mask = j < options.fixed.poses.size() ? options.fixed.poses[j] : kAllFree;
-        double ev = smallest_eigen<kExtrinsics>(n.V[j], mask, &vec);
-        if (ev < options.singular_threshold) {
-            std::vector<std::pair<ParamRef, double>> dir;
-            for (int k = 0; k < kExtrinsics; k++)
-                dir.push_back({{int(j), k}, vec(k)});
-            refuse(problem, dir, ev);
+        double ev;
+        auto null = null_directions<kExtrinsics>(n.V[j], mask, options.singular_threshold, &ev);
+        if (!null.empty()) {
+            std::vector<Direction> dirs;
+            for (const auto &v : null) {
+                dirs.emplace_back();
+                for (int k = 0; k < kExtrinsics; k++)
+                    dirs.back().push_back({{int(j), k}, v(k)});
+            }
+            refuse(problem, dirs, ev);
         }
     }
     SchurSystem s = schur(n, options, 0);
-    Intrinsics vec;
-    double ev = smallest_eigen<kIntrinsics>(s.S, options.fixed.intrinsics, &vec);
-    if (ev < options.singular_threshold) {
-        // The null direction of the full system: intrinsic part vec, pose parts -V^-1 W' vec.
-        std::vector<std::pair<ParamRef, double>> dir;
-        for (int k = 0; k < kIntrinsics; k++)
-            dir.push_back({{-1, k}, vec(k)});
-        for (size_t j = 0; j < m; j++) {
-            Vec6 e = -s.VinvWt[j] * vec;
-            for (int k = 0; k < kExtrinsics; k++)
-                dir.push_back({{int(j), k}, e(k)});
+    double ev;
+    auto null = null_directions<kIntrinsics>(s.S, options.fixed.intrinsics, options.singular_threshold, &ev);
+    if (!null.empty()) {
+        // Null directions of the full system: intrinsic part v, pose parts -V^-1 W' v.
+        std::vector<Direction> dirs;
+        for (const auto &v : null) {
+            dirs.emplace_back();
+            for (int k = 0; k < kIntrinsics; k++)
+                dirs.back().push_back({{-1, k}, v(k)});
+            for (size_t j = 0; j < m; j++) {
+                Vec6 e = -s.VinvWt[j] * v;
+                for (int k = 0; k < kExtrinsics; k++)
+                    dirs.back().push_back({{int(j), k}, e(k)});
+            }
         }
-        refuse(problem, dir, ev);
+        refuse(problem, dirs, ev);
     }
     return s;
 }
@@ -516,13 +540,10 @@ void validate(const Problem &problem, const Options &options)
                          " free unknowns; need more equations than unknowns");
 }
 
-Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+namespace {
+
+Result gauss_newton(const Problem &problem, const Parameters &initial, const Options &options)
 {
-    validate(problem, options);
-    if (initial.poses.size() != problem.images.size())
-        throw std::invalid_argument("adjust: one initial pose per image is required");
-    if (!initial.intrinsics.allFinite())
-        throw InputError("adjust: non-finite initial intrinsics");
     Result res;
     res.parameters = initial;
     NormalSystem n = build_normal(problem, res.parameters);
@@ -567,6 +588,30 @@ Result adjust(const Problem &problem, const Parameters &initial, const Options &
     if (options.statistics)
         compute_statistics(problem, options, &res);
     return res;
+}
+
+} // namespace
+
+Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    validate(problem, options);
+    if (initial.poses.size() != problem.images.size())
+        throw std::invalid_argument("adjust: one initial pose per image is required");
+    if (!initial.intrinsics.allFinite())
+        throw InputError("adjust: non-finite initial intrinsics");
+    // p3 scales the decentring terms (eq. 6): at p1 = p2 = 0 nothing depends on it. When it is
+    // free and starts there, a first pass holds it until p1, p2 have values, then frees it.
+    const auto &fx = options.fixed.intrinsics;
+    if (!fx(P3) && initial.intrinsics(P1) == 0 && initial.intrinsics(P2) == 0 && !(fx(P1) && fx(P2))) {
+        Options first = options;
+        first.fixed.intrinsics(P3) = true;
+        first.statistics = false;
+        Result r1 = gauss_newton(problem, initial, first);
+        Result r2 = gauss_newton(problem, r1.parameters, options);
+        r2.iterations += r1.iterations;
+        return r2;
+    }
+    return gauss_newton(problem, initial, options);
 }
 
 } // namespace zc::adjust

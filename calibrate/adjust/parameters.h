@@ -24,6 +24,10 @@ enum ExtrinsicIndex { TX = 0, TY, TZ, ALPHA, BETA, GAMMA };
 using Intrinsics = Eigen::Matrix<double, kIntrinsics, 1>;
 using Pose = Eigen::Matrix<double, kExtrinsics, 1>;
 
+// Degrees to radians and back (reports are in degrees, APIs in radians).
+constexpr double deg(double d) { return d * 3.14159265358979323846 / 180.0; }
+constexpr double to_deg(double r) { return r * 180.0 / 3.14159265358979323846; }
+
 // "x0" ... "fy", in parameter order; index out of range is a programming error (asserts).
 const char *intrinsic_name(int index);
 // "Tx" ... "gamma".
