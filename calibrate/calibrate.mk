@@ -18,3 +18,9 @@ $(BUILD)/fuzz/fuzz_calib_%: tests/fuzz/fuzz_calib_%.cpp $(FUZZ_CAL_OBJS) | $(DEP
 	@mkdir -p $(@D)
 	clang++ -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) \
 	  -o $@ $< $(FUZZ_CAL_OBJS) $(HOST_LIBS) -lm
+
+# End-to-end command-line checks, run by `make test` in both variants.
+.PHONY: calibrate-cli-test
+TEST_EXTRA += calibrate-cli-test
+calibrate-cli-test: $(BUILD)/bin/zoomcal
+	@tests/calibrate/cli_calibrate.sh $(BUILD)/bin/zoomcal

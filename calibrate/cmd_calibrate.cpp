@@ -71,6 +71,7 @@ int run(int argc, char **argv)
         throw UsageError("--r0 must be positive");
 
     adjust::Options opt;
+    opt.full_covariance = true; // RESULT.yaml holds the full correlation matrix
     opt.fixed.intrinsics(adjust::P3) = true;
     if (args.has("fix")) {
         opt.fixed.intrinsics.setConstant(false);

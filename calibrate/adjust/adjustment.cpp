@@ -401,44 +401,49 @@ void compute_statistics(const Problem &problem, const Options &options, Result *
         for (int k = 0; k < kExtrinsics; k++)
             if (options.fixed.pose_fixed(j, k))
                 s.Vinv[j](k, k) = 0;
-    const int P = kIntrinsics + kExtrinsics * int(m);
-    Eigen::MatrixXd C(P, P);
-    Eigen::VectorXd D(P);
-    D.head<kIntrinsics>() = n.si;
-    C.topLeftCorner<kIntrinsics, kIntrinsics>() = Sinv;
-    std::vector<Mat10x6> Cie(m);
+    // C = D Cs D blockwise: Cs_ii = S^-1, Cs_ij = -S^-1 W_j V_j^-1, Cs_jj = V_j^-1 + V_j^-1 W_j' S^-1 W_j V_j^-1.
+    st.cofactor_intrinsics = n.si.asDiagonal() * Sinv * n.si.asDiagonal();
+    st.cofactor_intrinsics_pose.resize(m);
+    st.cofactor_pose.resize(m);
     for (size_t j = 0; j < m; j++) {
-        D.segment<kExtrinsics>(kIntrinsics + kExtrinsics * j) = n.se[j];
-        Cie[j] = -Sinv * s.VinvWt[j].transpose();
-        C.block<kIntrinsics, kExtrinsics>(0, kIntrinsics + kExtrinsics * j) = Cie[j];
-        C.block<kExtrinsics, kIntrinsics>(kIntrinsics + kExtrinsics * j, 0) = Cie[j].transpose();
+        st.cofactor_intrinsics_pose[j] = n.si.asDiagonal() * (-Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
+        st.cofactor_pose[j] =
+            n.se[j].asDiagonal() * (s.Vinv[j] + s.VinvWt[j] * Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
     }
-    for (size_t j = 0; j < m; j++)
-        for (size_t k = j; k < m; k++) {
-            Mat6 B = s.VinvWt[j] * Sinv * s.VinvWt[k].transpose();
-            if (j == k)
-                B += s.Vinv[j];
-            C.block<kExtrinsics, kExtrinsics>(kIntrinsics + kExtrinsics * j, kIntrinsics + kExtrinsics * k) = B;
-            C.block<kExtrinsics, kExtrinsics>(kIntrinsics + kExtrinsics * k, kIntrinsics + kExtrinsics * j) =
-                B.transpose();
-        }
-    C = D.asDiagonal() * C * D.asDiagonal();
-
-    auto flat = [](ParamRef r) { return r.image < 0 ? r.index : kIntrinsics + kExtrinsics * r.image + r.index; };
+    auto diag_of = [&](ParamRef r) {
+        return r.image < 0 ? st.cofactor_intrinsics(r.index, r.index) : st.cofactor_pose[r.image](r.index, r.index);
+    };
     const int u = st.unknowns;
-    st.cofactor.resize(u, u);
-    for (int a = 0; a < u; a++)
-        for (int b = 0; b < u; b++)
-            st.cofactor(a, b) = C(flat(st.free[a]), flat(st.free[b]));
-    st.correlation.resize(u, u);
-    for (int a = 0; a < u; a++)
-        for (int b = 0; b < u; b++)
-            st.correlation(a, b) =
-                st.cofactor(a, b) / std::sqrt(st.cofactor(a, a) * st.cofactor(b, b));
+    st.cofactor.resize(0, 0);
+    st.correlation.resize(0, 0);
+    if (options.full_covariance) {
+        // Dense over the free parameters, pose-pose blocks of different images included.
+        auto block = [&](ParamRef a, ParamRef b) -> double {
+            if (a.image < 0 && b.image < 0)
+                return st.cofactor_intrinsics(a.index, b.index);
+            if (a.image < 0)
+                return st.cofactor_intrinsics_pose[b.image](a.index, b.index);
+            if (b.image < 0)
+                return st.cofactor_intrinsics_pose[a.image](b.index, a.index);
+            if (a.image == b.image)
+                return st.cofactor_pose[a.image](a.index, b.index);
+            const Eigen::Matrix<double, 1, kIntrinsics> ra = s.VinvWt[a.image].row(a.index);
+            const Eigen::Matrix<double, kIntrinsics, 1> cb = s.VinvWt[b.image].row(b.index).transpose();
+            return n.se[a.image](a.index) * (ra * Sinv * cb)(0, 0) * n.se[b.image](b.index);
+        };
+        st.cofactor.resize(u, u);
+        for (int a = 0; a < u; a++)
+            for (int b = a; b < u; b++)
+                st.cofactor(a, b) = st.cofactor(b, a) = block(st.free[a], st.free[b]);
+        st.correlation.resize(u, u);
+        for (int a = 0; a < u; a++)
+            for (int b = 0; b < u; b++)
+                st.correlation(a, b) = st.cofactor(a, b) / std::sqrt(st.cofactor(a, a) * st.cofactor(b, b));
+    }
     st.sigma_intrinsics.setZero();
     st.sigma_poses.assign(m, Pose::Zero());
     for (int a = 0; a < u; a++) {
-        double sg = st.sigma0 * std::sqrt(std::max(0.0, st.cofactor(a, a)));
+        double sg = st.sigma0 * std::sqrt(std::max(0.0, diag_of(st.free[a])));
         if (st.free[a].image < 0)
             st.sigma_intrinsics(st.free[a].index) = sg;
         else
@@ -454,11 +459,10 @@ void compute_statistics(const Problem &problem, const Options &options, Result *
         PoseFrame frame;
         make_pose_frame(res->parameters.poses[j], &frame);
         Eigen::Matrix<double, 16, 16> Csub;
-        const int oj = kIntrinsics + kExtrinsics * int(j);
-        Csub.topLeftCorner<10, 10>() = C.topLeftCorner<10, 10>();
-        Csub.topRightCorner<10, 6>() = C.block<10, 6>(0, oj);
-        Csub.bottomLeftCorner<6, 10>() = C.block<6, 10>(oj, 0);
-        Csub.bottomRightCorner<6, 6>() = C.block<6, 6>(oj, oj);
+        Csub.topLeftCorner<10, 10>() = st.cofactor_intrinsics;
+        Csub.topRightCorner<10, 6>() = st.cofactor_intrinsics_pose[j];
+        Csub.bottomLeftCorner<6, 10>() = st.cofactor_intrinsics_pose[j].transpose();
+        Csub.bottomRightCorner<6, 6>() = st.cofactor_pose[j];
         double sum = 0;
         for (const ImagePoint &pt : problem.images[j].points) {
             Eigen::Vector2d v;

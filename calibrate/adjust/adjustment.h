@@ -62,7 +62,11 @@ struct Options {
     // Smallest eigenvalue, relative to the unit diagonal, of a scaled block of the normal
     // matrix below which the parameters are refused as not separable.
     double singular_threshold = 1e-10;
-    bool statistics = true; // compute the cofactor matrix and everything derived from it
+    bool statistics = true; // compute the cofactor blocks and everything derived from them
+    // Also the dense cofactor and correlation matrices over all free parameters, including
+    // the pose-pose blocks between different images: O(m^2) time and memory. Without it the
+    // statistics cost O(m) (per-image blocks, sigmas, redundancy numbers).
+    bool full_covariance = false;
 };
 
 // A parameter of the full vector: image < 0 for an intrinsic (index 0-9), else the pose of
@@ -87,8 +91,15 @@ struct Statistics {
     double rms = 0;                  // sqrt(mean over points of v^2 + w^2), px (OpenCV's rms)
     std::vector<double> rms_image;   // the same per image
     std::vector<ParamRef> free;      // free parameters in vector order
-    Eigen::MatrixXd cofactor;        // C over the free parameters (units of the parameters)
-    Eigen::MatrixXd correlation;     // over the free parameters
+    // Blocks of C = (A'WA)^-1 in the units of the parameters (zero rows/columns for fixed
+    // ones): intrinsics, intrinsics x pose j, pose j x pose j.
+    Eigen::Matrix<double, kIntrinsics, kIntrinsics> cofactor_intrinsics;
+    std::vector<Eigen::Matrix<double, kIntrinsics, kExtrinsics>> cofactor_intrinsics_pose;
+    std::vector<Eigen::Matrix<double, kExtrinsics, kExtrinsics>> cofactor_pose;
+    // Only with Options::full_covariance (else empty): C and the correlation matrix over the
+    // free parameters, in `free` order.
+    Eigen::MatrixXd cofactor;
+    Eigen::MatrixXd correlation;
     Intrinsics sigma_intrinsics = Intrinsics::Zero(); // 0 for fixed parameters
     std::vector<Pose> sigma_poses;
     std::vector<std::vector<PointStatistics>> points; // per image, per point

@@ -16,7 +16,7 @@ static cv::Mat to_mat(const Eigen::MatrixXd &m)
     return out;
 }
 
-void write_result_yaml(const std::string &path, const CalibrationReport &rep)
+cv::FileStorage open_yaml_for_writing(const std::string &path)
 {
     cv::FileStorage fs;
     try {
@@ -25,6 +25,12 @@ void write_result_yaml(const std::string &path, const CalibrationReport &rep)
     } catch (const cv::Exception &e) {
         throw InputError(path + ": cannot open for writing (" + e.msg + ")");
     }
+    return fs;
+}
+
+void write_result_yaml(const std::string &path, const CalibrationReport &rep)
+{
+    cv::FileStorage fs = open_yaml_for_writing(path);
     const Result &r = rep.result;
     const Statistics &st = r.statistics;
     fs << "zoomcal_version" << ZOOMCAL_VERSION_STRING;

@@ -15,6 +15,7 @@
 //           distortion_fit_max_px}
 #pragma once
 
+#include <opencv2/core/persistence.hpp>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct CalibrationReport {
     adjust::ImageSize size;
     adjust::OpenCvModel opencv;
 };
+
+// Opens `path` for writing YAML with cv::FileStorage; InputError naming it when it cannot.
+cv::FileStorage open_yaml_for_writing(const std::string &path);
 
 // Writes the report; InputError naming the path when it cannot be written.
 void write_result_yaml(const std::string &path, const CalibrationReport &report);

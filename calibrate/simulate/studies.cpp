@@ -67,6 +67,7 @@ static Result adjust_scenario(const Scenario &s, const Problem &p, const Eigen::
     init.poses = s.poses;
     Options opt;
     opt.fixed = s.fixed;
+    opt.full_covariance = true;
     if (pp) {
         init.intrinsics(X0) = (*pp)(0);
         init.intrinsics(Y0) = (*pp)(1);
@@ -93,6 +94,7 @@ std::vector<Estimate> fixed_offsets(const Scenario &s, std::mt19937_64 &rng, con
         init.poses = s.poses;
         Options opt;
         opt.fixed = s.fixed;
+        opt.full_covariance = true;
         opt.fixed.intrinsics(X0) = c.fix_x0;
         opt.fixed.intrinsics(Y0) = c.fix_y0;
         out.push_back(summarise(s, p, adjust::adjust(p, init, opt)));

@@ -78,6 +78,7 @@ static void noisy_estimates_agree_with_truth_within_four_sigma(void **state)
     init.intrinsics(P3) = s.camera.intrinsics(P3);
     Options opt;
     opt.fixed = s.fixed;
+    opt.full_covariance = true;
     Result r = adjust::adjust(p, init, opt);
     const Statistics &st = r.statistics;
     // A correct sigma gives |error| < 4 sigma for each of the 39 parameters with probability
