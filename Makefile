@@ -94,7 +94,7 @@ CAL_SRCS := $(filter-out calibrate/main.cpp,$(shell find calibrate -name '*.cpp'
 CAL_OBJS := $(CAL_SRCS:%.cpp=$(BUILD)/obj/%.o)
 CAL_A := $(if $(CAL_OBJS),$(BUILD)/lib/libzccalib.a)
 CAL_BIN := $(if $(wildcard calibrate/main.cpp),$(BUILD)/bin/zoomcal)
-CAL_INC := -Icalibrate
+CAL_INC := -Icalibrate $(FW_INC)
 
 # ---------------------------------------------------------------- tests
 TEST_LIB_SRCS := $(wildcard tests/lib/test_*.c)
@@ -165,7 +165,7 @@ $(CAL_A): $(CAL_OBJS)
 endif
 
 # Objects linked directly, not from the archive, so every subcommand registrar is kept.
-$(BUILD)/bin/zoomcal: $(BUILD)/obj/calibrate/main.o $(CAL_OBJS) $(LIB_A)
+$(BUILD)/bin/zoomcal: $(BUILD)/obj/calibrate/main.o $(CAL_OBJS) $(FW_A) $(LIB_A)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(HOST_LIBS) -lm
 
@@ -190,12 +190,12 @@ $(BUILD)/tests/firmware_tools/%: $(BUILD)/obj/tests/firmware_tools/%.o $(FW_A) $
 	@mkdir -p $(@D)
 	$(CC) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(FW_LIBS) -lm
 
-$(BUILD)/tests/calibrate/%: $(BUILD)/obj/tests/calibrate/%.o $(CAL_A) $(LIB_A)
+$(BUILD)/tests/calibrate/%: $(BUILD)/obj/tests/calibrate/%.o $(CAL_A) $(FW_A) $(LIB_A)
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(HOST_LIBS) -lm
 
 # Fuzz harnesses replayed over their corpus by a plain driver (gcc, so also under ASan+UBSan).
-FUZZ_PART_LIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_A) $(LIB_A),$(if $(filter fuzz_calib_%,$(1)),$(CAL_A) $(LIB_A),$(LIB_A)))
+FUZZ_PART_LIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_A) $(LIB_A),$(if $(filter fuzz_calib_%,$(1)),$(CAL_A) $(FW_A) $(LIB_A),$(LIB_A)))
 FUZZ_PART_LDLIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_LIBS),$(if $(filter fuzz_calib_%,$(1)),$(HOST_LIBS),))
 
 .SECONDARY:
@@ -218,9 +218,9 @@ run-tests: $(TEST_BINS) $(TEST_EXTRA)
 	  scripts/run-tests.sh "$(BUILD)" $(TEST_BINS)
 
 # ---------------------------------------------------------------- bench
-$(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(LIB_A) | $(DEPS)
+$(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)
-	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(LIB_A) $(HOST_LIBS) $(GSL_LIBS) -lm
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(FW_A) $(LIB_A) $(HOST_LIBS) $(GSL_LIBS) -lm
 
 $(BUILD)/bench/%: bench/%.c $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)

@@ -4,7 +4,12 @@
 # `make test` replays their corpus with gcc through the top-level replay rule.
 # (FUZZ_DIR is defined after the fragments are included, hence $(BUILD)/fuzz.)
 FUZZ_CAL_FLAGS := -g -O1 -fsanitize=fuzzer-no-link,address,undefined
-FUZZ_CAL_OBJS := $(CAL_SRCS:%.cpp=$(BUILD)/fuzz/obj/%.o) $(LIB_SRCS:%.c=$(BUILD)/fuzz/obj/%.o)
+FUZZ_CAL_OBJS := $(CAL_SRCS:%.cpp=$(BUILD)/fuzz/obj/%.o) $(LIB_SRCS:%.c=$(BUILD)/fuzz/obj/%.o) \
+	$(FW_CORE_SRCS:%.c=$(BUILD)/fuzz/obj/%.o)
+
+$(BUILD)/fuzz/obj/firmware_tools/%.o: firmware_tools/%.c | $(DEPS)
+	@mkdir -p $(@D)
+	clang -std=c99 $(FUZZ_CAL_FLAGS) $(LIB_INC) $(FW_INC) -c $< -o $@
 
 $(BUILD)/fuzz/obj/lib/%.o: lib/%.c | $(DEPS)
 	@mkdir -p $(@D)

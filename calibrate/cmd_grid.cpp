@@ -1,0 +1,106 @@
+// zoomcal grid: calibrate every zoom/focus setting of a capture manifest (paper section 6.2)
+// and write GRID.csv for `zoomcal table build`.
+#include <cstdio>
+#include <fstream>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "io/observations.h"
+#include "zoom/zoom_grid.h"
+
+namespace zc {
+namespace {
+
+const char *const kHelp =
+    "usage: zoomcal grid --observations OBS.csv --manifest DIR/captures.csv -o GRID.csv [options]\n"
+    "\n"
+    "Calibrates each motor setting (zoom, focus) of the manifest on its own: every image of a\n"
+    "setting (OBS.csv's image = a manifest file, or its base name) enters one multi-image\n"
+    "adjustment with data snooping. Writes GRID.csv (zoom,focus,fx,fy,x0,y0,a1..p2 and\n"
+    "sigma_<channel>) for `zoomcal table build --grid GRID.csv`, and prints a line per setting.\n"
+    "\n"
+    "options:\n"
+    "  --observations FILE        observations CSV (image,point,X,Y,Z,x,y[,sigma]) (required)\n"
+    "  --manifest FILE            captures.csv of zc-capture (file,zoom,focus,iris,frames,timestamp)\n"
+    "  -o, --output FILE          GRID.csv (required)\n"
+    "  --fix NAMES                intrinsics held fixed at every setting (default p3), or 'none'\n"
+    "  --fix-principal-point X,Y  hold x0, y0 at X, Y (e.g. from zoomcal principal-point)\n"
+    "  --r0 PX                    radius of zero radial distortion (default 200)\n"
+    "  --image-size WxH           image size (default: the observations' extent)\n"
+    "  --critical W               data-snooping critical value (default 3.29)\n";
+
+int run(int argc, char **argv)
+{
+    cli::Args args(argc, argv, {"observations", "manifest", "output", "fix", "fix-principal-point", "r0",
+                                "image-size", "critical"});
+    if (args.help()) {
+        std::fputs(kHelp, stdout);
+        return 0;
+    }
+    std::string output = args.str("output", "");
+    const auto &pos = args.positional();
+    if (pos.size() == 2 && pos[0] == "-o")
+        output = pos[1];
+    else if (!pos.empty())
+        throw UsageError("unexpected argument '" + pos[0] + "'");
+    if (output.empty())
+        throw UsageError("missing -o GRID.csv");
+    zoom::GridOptions opt;
+    opt.r0 = args.real("r0", 200);
+    if (!(opt.r0 > 0))
+        throw UsageError("--r0 must be positive");
+    opt.fixed.intrinsics(adjust::P3) = true;
+    if (args.has("fix")) {
+        opt.fixed.intrinsics.setConstant(false);
+        for (const auto &name : args.list("fix")) {
+            if (name == "none")
+                continue;
+            int k = adjust::intrinsic_index(name);
+            if (k < 0)
+                throw UsageError("--fix: unknown parameter '" + name + "' (x0,y0,a1,a2,a3,p1,p2,p3,fx,fy)");
+            opt.fixed.intrinsics(k) = true;
+        }
+    }
+    if (args.has("fix-principal-point")) {
+        auto pp = args.reals("fix-principal-point");
+        if (pp.size() != 2)
+            throw UsageError("--fix-principal-point takes X,Y");
+        opt.principal_point = Eigen::Vector2d(pp[0], pp[1]);
+    }
+    if (args.has("image-size")) {
+        auto wh = cli::split(args.str("image-size"), 'x');
+        auto w = wh.size() == 2 ? cli::parse_integer(wh[0]) : std::nullopt;
+        auto h = wh.size() == 2 ? cli::parse_integer(wh[1]) : std::nullopt;
+        if (!w || !h || *w < 2 || *h < 2 || *w > 1000000 || *h > 1000000)
+            throw UsageError("--image-size: '" + args.str("image-size") + "' is not WIDTHxHEIGHT in pixels");
+        opt.size = {int(*w), int(*h)};
+    }
+    opt.snooping.critical = args.real("critical", 3.29);
+
+    const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");
+    const auto obs = read_observations(obs_path);
+    const auto captures = zoom::parse_manifest(read_text_file(manifest_path), manifest_path);
+    const zoom::GridResult grid = zoom::calibrate_grid(obs, obs_path, captures, manifest_path, opt);
+
+    std::printf("%-10s %-10s %6s %12s %10s %10s %10s %8s %7s\n", "zoom", "focus", "images", "fx", "sigma_fx",
+                "x0", "y0", "sigma0", "removed");
+    for (const auto &s : grid.settings)
+        std::printf("%-10g %-10g %6zu %12.2f %10.3g %10.2f %10.2f %8.4f %7zu\n", s.zoom, s.focus, s.images.size(),
+                    s.value(adjust::FX), s.sigma(adjust::FX), s.value(adjust::X0), s.value(adjust::Y0), s.sigma0,
+                    s.removed);
+    for (const auto &f : grid.unobserved)
+        std::printf("note: %s: no observations of %s\n", manifest_path.c_str(), f.c_str());
+    std::ofstream f(output, std::ios::binary | std::ios::trunc);
+    if (!f)
+        throw InputError(output + ": cannot open for writing");
+    f << zoom::format_grid_csv(grid, opt);
+    if (!f)
+        throw InputError(output + ": write error");
+    std::printf("wrote %s: %zu settings\n", output.c_str(), grid.settings.size());
+    return 0;
+}
+
+} // namespace
+} // namespace zc
+
+ZC_REGISTER_COMMAND(grid, "grid", "calibrate every zoom/focus setting of a capture manifest -> GRID.csv", zc::run);

@@ -1,0 +1,203 @@
+#include "zoom/zoom_grid.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "adjust/from_observations.h"
+#include "cli/command.h"
+#include "zcfw/manifest.h"
+
+namespace zc::zoom {
+
+namespace {
+
+std::string at(const std::string &source, int line) { return source + ":" + std::to_string(line); }
+
+std::string base_name(const std::string &path)
+{
+    auto slash = path.find_last_of('/');
+    return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+std::string number(double v)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+} // namespace
+
+std::vector<Capture> parse_manifest(const std::string &text, const std::string &source)
+{
+    std::vector<Capture> out;
+    std::set<std::string> files;
+    std::istringstream in(text);
+    std::string line;
+    int lineno = 0;
+    bool header = false;
+    while (std::getline(in, line)) {
+        lineno++;
+        if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+        if (line.empty())
+            continue;
+        if (!header) {
+            if (!zcfw_manifest_is_header(line.data(), line.size()))
+                throw InputError(at(source, lineno) + ": header must be " ZCFW_MANIFEST_HEADER);
+            header = true;
+            continue;
+        }
+        zcfw_manifest_row row;
+        zcfw_manifest_error err = {-1, "unknown"};
+        if (zcfw_manifest_parse(line.data(), line.size(), &row, &err) != ZCFW_OK)
+            throw InputError(at(source, lineno) + ": field '" + zcfw_manifest_field_name(err.field) +
+                             "': " + err.what);
+        if (!row.has_pos[0] || !row.has_pos[1])
+            throw InputError(at(source, lineno) + ": field '" + (row.has_pos[0] ? "focus" : "zoom") +
+                             "': empty, but calibration over zoom and focus needs both positions");
+        Capture c;
+        c.file = row.file;
+        c.zoom = row.pos[0];
+        c.focus = row.pos[1];
+        c.frames = int(row.frames);
+        c.line = lineno;
+        if (!files.insert(c.file).second)
+            throw InputError(at(source, lineno) + ": field 'file': '" + c.file + "' is listed twice");
+        out.push_back(c);
+    }
+    if (!header)
+        throw InputError(source + ": empty manifest (expected the header " ZCFW_MANIFEST_HEADER ")");
+    return out;
+}
+
+namespace {
+
+// The capture an observation's image refers to: the same name, or the same base name.
+const Capture *find_capture(const std::map<std::string, const Capture *> &by_file,
+                            const std::map<std::string, std::vector<const Capture *>> &by_base,
+                            const Observation &o, const std::string &obs_source)
+{
+    auto it = by_file.find(o.image);
+    if (it != by_file.end())
+        return it->second;
+    auto b = by_base.find(base_name(o.image));
+    if (b == by_base.end())
+        throw InputError(at(obs_source, o.line) + ": column 'image': '" + o.image +
+                         "' is not a file of the manifest");
+    if (b->second.size() > 1)
+        throw InputError(at(obs_source, o.line) + ": column 'image': '" + o.image +
+                         "' matches several manifest files by base name; use the manifest's path");
+    return b->second.front();
+}
+
+SettingResult calibrate_setting(double zoom, double focus, const std::vector<Observation> &obs,
+                                const std::string &obs_source, const GridOptions &options)
+{
+    const std::string where = obs_source + " (zoom " + number(zoom) + ", focus " + number(focus) + ")";
+    adjust::Problem problem = adjust::problem_from_observations(obs, obs_source, options.r0);
+    adjust::Options opt;
+    opt.fixed = options.fixed;
+    if (options.principal_point)
+        opt.fixed.intrinsics(adjust::X0) = opt.fixed.intrinsics(adjust::Y0) = true;
+    adjust::SnoopingResult sr;
+    try {
+        adjust::validate(problem, opt);
+        const adjust::ImageSize size = adjust::image_size_or_extent(problem, options.size);
+        adjust::Parameters init = adjust::initial_values(problem, size);
+        if (options.principal_point) {
+            init.intrinsics(adjust::X0) = (*options.principal_point)(0);
+            init.intrinsics(adjust::Y0) = (*options.principal_point)(1);
+        }
+        sr = adjust::adjust_with_data_snooping(problem, init, opt, options.snooping);
+    } catch (const InputError &e) {
+        throw InputError(where + ": " + e.what());
+    }
+    if (!sr.result.converged)
+        throw InputError(where + ": the adjustment did not converge in " +
+                         std::to_string(sr.result.iterations) + " iterations");
+    SettingResult r;
+    r.zoom = zoom;
+    r.focus = focus;
+    for (const auto &im : problem.images)
+        r.images.push_back(im.name);
+    r.value = sr.result.parameters.intrinsics;
+    r.sigma = sr.result.statistics.sigma_intrinsics;
+    r.sigma0 = sr.result.statistics.sigma0;
+    r.rms = sr.result.statistics.rms;
+    r.redundancy = sr.result.statistics.redundancy;
+    r.removed = sr.removed.size();
+    r.converged = sr.result.converged;
+    return r;
+}
+
+} // namespace
+
+GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string &obs_source,
+                          const std::vector<Capture> &captures, const std::string &manifest_source,
+                          const GridOptions &options)
+{
+    std::map<std::string, const Capture *> by_file;
+    std::map<std::string, std::vector<const Capture *>> by_base;
+    for (const auto &c : captures) {
+        by_file[c.file] = &c;
+        by_base[base_name(c.file)].push_back(&c);
+    }
+    if (captures.empty())
+        throw InputError(manifest_source + ": no captures");
+    std::map<std::pair<double, double>, std::vector<Observation>> groups;
+    std::set<const Capture *> seen;
+    for (const auto &o : obs) {
+        const Capture *c = find_capture(by_file, by_base, o, obs_source);
+        seen.insert(c);
+        groups[{c->zoom, c->focus}].push_back(o);
+    }
+    GridResult out;
+    for (const auto &c : captures)
+        if (!seen.count(&c))
+            out.unobserved.push_back(c.file);
+    for (const auto &g : groups)
+        out.settings.push_back(calibrate_setting(g.first.first, g.first.second, g.second, obs_source, options));
+    return out;
+}
+
+std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
+{
+    // The table's channels in the order users read them; an intrinsic fixed at zero at
+    // every setting (p3 by default) carries nothing and is left out.
+    static const int order[] = {adjust::FX, adjust::FY, adjust::X0, adjust::Y0, adjust::A1,
+                                adjust::A2, adjust::A3, adjust::P1, adjust::P2, adjust::P3};
+    std::vector<int> channels, with_sigma;
+    for (int k : order) {
+        bool all_zero = true;
+        for (const auto &s : grid.settings)
+            all_zero = all_zero && s.value(k) == 0;
+        bool fixed = options.fixed.intrinsics(k) ||
+                     (options.principal_point && (k == adjust::X0 || k == adjust::Y0));
+        if (fixed && all_zero)
+            continue;
+        channels.push_back(k);
+        if (!fixed)
+            with_sigma.push_back(k);
+    }
+    std::string s = "zoom,focus";
+    for (int k : channels)
+        s += std::string(",") + adjust::intrinsic_name(k);
+    for (int k : with_sigma)
+        s += std::string(",sigma_") + adjust::intrinsic_name(k);
+    s += "\n";
+    for (const auto &r : grid.settings) {
+        s += number(r.zoom) + "," + number(r.focus);
+        for (int k : channels)
+            s += "," + number(r.value(k));
+        for (int k : with_sigma)
+            s += "," + number(r.sigma(k));
+        s += "\n";
+    }
+    return s;
+}
+
+} // namespace zc::zoom
