@@ -18,12 +18,22 @@
 #define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
 #define ZC_PROBE_ROWS 9                     /* cell rows probed per step tried */
 #define ZC_PROBE_CELLS 16                   /* cells probed per row, spread, ends included */
+#define ZC_STEEP_PX 8                       /* source px per output px beyond which a cell
+                                               is not interpolated (exact per pixel) */
+/* The curvature-corrected interpolation leaves, for a cubic term, at most |third
+   difference| * max u (1 - u) (1/2 - u) / 6 = |d3| / 124.7 between two nodes. A cell
+   whose third difference down or across says more than 0.0085 px is rendered exactly
+   (both: 0.017 px, with the 1/256 px rounding within the 0.02 px budget). 2^-16 px. */
+#define ZC_D3_LIMIT ((int64_t)(0.0085 * 124 * 65536))
+#define ZC_REACH_SAMPLES 9                  /* per side, grid of undistort for the reach */
 
 /* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
 #if defined(__GNUC__)
 #define ZC_NOINLINE __attribute__((noinline))
+#define ZC_ALWAYS_INLINE __inline__ __attribute__((always_inline))
 #else
 #define ZC_NOINLINE
+#define ZC_ALWAYS_INLINE
 #endif
 
 static size_t bytes_per_pixel(int format)
@@ -159,14 +169,17 @@ static void step_once(zc_stepper *s)
 }
 
 /*
- * One run of output pixels along a row within one grid cell. valid == 0: the cell has an
- * invalid node (or positions beyond the coordinate limits); inside != 0: every 2 x 2
+ * One run of output pixels along a row within one grid cell. valid == 0: the cell is not
+ * interpolated (an invalid node, nodes steep apart or with a large third difference, see
+ * curvature2, positions beyond the coordinate limits);
+ * then exact != 0 when one of its pixels may sample the source (rendered per pixel with
+ * zc_distort_point), else every pixel is the constant. inside != 0: every 2 x 2
  * neighbourhood sampled lies in the source.
  */
 typedef struct zc_run {
-    size_t col, count;
+    size_t row, col, count; /* region row and first column */
     zc_stepper at;
-    int valid, inside, outside; /* outside: every tap of every pixel outside the source */
+    unsigned char valid, exact, inside, outside; /* outside: every tap of every pixel outside */
 } zc_run;
 
 typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
@@ -182,11 +195,25 @@ static int node_valid(const uint32_t *row, size_t n)
     return row != NULL && row[2 * n] != ZC_NODE_INVALID;
 }
 
+/* Do two node values of one coordinate lie more than ZC_STEEP_PX px per output px apart? */
+static int steep(int64_t a, int64_t b, unsigned shift)
+{
+    return (a > b ? a - b : b - a) > ((int64_t)ZC_STEEP_PX << (16 + shift));
+}
+
 /* Sum of the second differences at both ends of an interval (a, b), with neighbours am
-   before a and bp after b when they exist: 2x the one there is, 0 without either. */
-static int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b, int64_t bp, int have_bp)
+   before a and bp after b when they exist: 2x the one there is, 0 without either.
+   ZC_NOT_FINE when the interval is steep (see steep) or its third difference (with both
+   neighbours) beyond ZC_D3_LIMIT: the grid does not represent the mapping there. */
+#define ZC_NOT_FINE INT64_MIN
+/* Inlined: a frame of its own would deepen the remap calls beyond remap.h's stack bound. */
+static ZC_ALWAYS_INLINE int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b,
+                                           int64_t bp, int have_bp, unsigned shift)
 {
     const int64_t lo = am - 2 * a + b, hi = a - 2 * b + bp;
+    if (steep(a, b, shift) ||
+        (have_am && have_bp && (hi - lo > ZC_D3_LIMIT || lo - hi > ZC_D3_LIMIT)))
+        return ZC_NOT_FINE;
     if (have_am && have_bp)
         return lo + hi;
     if (have_am)
@@ -207,14 +234,20 @@ static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
     const int64_t h = (int64_t)1 << shift;
     const int64_t A = a[2 * n + c], B = b[2 * n + c];
     const int64_t S2 = curvature2(node_valid(am, n) ? am[2 * n + c] : 0, node_valid(am, n), A, B,
-                                  node_valid(bp, n) ? bp[2 * n + c] : 0, node_valid(bp, n));
-    const int64_t num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
+                                  node_valid(bp, n) ? bp[2 * n + c] : 0, node_valid(bp, n), shift);
+    int64_t num;
+    if (S2 == ZC_NOT_FINE)
+        return 0;
+    num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
     if (num < 0 || (num >> (2 * shift)) >= (int64_t)ZC_NODE_INVALID)
         return 0;
     *out = (uint32_t)(num >> (2 * shift));
     return 1;
 }
 
+/* A node column's value at row t of the cell row; invalid also where the grid does not
+   represent the mapping down the column (curvature2: the cells beside it are then not
+   interpolated, see make_run). */
 static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
 {
     zc_vnode v = {0, 0, 0};
@@ -229,7 +262,8 @@ static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, 
  *   x(0) = P0 2^16,  dx = ((P1 - P0) 4h - (h - 1) S2) 2^(14 - 2 shift),
  *   ddx = S2 2^(15 - 2 shift)                       (exact: shift <= 6)
  * and the bounds of x over the cell: the chord's ends widened by |S2| / 16 (the largest
- * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range.
+ * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range or
+ * the grid does not represent the mapping across the cell (curvature2).
  */
 static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, int64_t *dx,
                       int64_t *ddx, int64_t *lo, int64_t *hi)
@@ -237,8 +271,11 @@ static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, i
     const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
     const int64_t S2 = curvature2(c ? w[0].y : w[0].x, w[0].valid, P0, P1,
-                                  c ? w[3].y : w[3].x, w[3].valid);
-    const int64_t bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
+                                  c ? w[3].y : w[3].x, w[3].valid, shift);
+    int64_t bulge;
+    if (S2 == ZC_NOT_FINE)
+        return 0;
+    bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
     *x0 = P0 * 65536;
     *dx = ((P1 - P0) * 4 * h - (h - 1) * S2) * m;
     *ddx = S2 * 2 * m;
@@ -247,14 +284,28 @@ static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, i
     return *lo >= ((int64_t)1 << 16) && *hi < (int64_t)ZC_NODE_INVALID - ((int64_t)1 << 16);
 }
 
-/* Fill a run for cell n from the node window w = P(n-1), P(n), P(n+1), P(n+2). */
-static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, zc_run *run)
+/*
+ * Can an output pixel of region row `row`, columns c0 .. c1, sample the source? Its ideal
+ * point must lie in p->reach (see source_reach); ideal points are affine in the output.
+ */
+static int may_sample(const zc_remap *p, size_t row, size_t c0, size_t c1)
+{
+    zc_real x0, x1, y;
+    ideal_source(p, (zc_real)(p->cfg.roi_col + c0), (zc_real)(p->cfg.roi_row + row), &x0, &y);
+    ideal_source(p, (zc_real)(p->cfg.roi_col + c1), (zc_real)(p->cfg.roi_row + row), &x1, &y);
+    return !(x1 < p->reach[0] || x0 > p->reach[1] || y < p->reach[2] || y > p->reach[3]);
+}
+
+/* Fill a run for cell n of region row `row` from the node window
+   w = P(n-1), P(n), P(n+1), P(n+2). */
+static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, size_t row, zc_run *run)
 {
     const int64_t x_min = (int64_t)ZC_BIAS << 16;
     const int64_t x_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_width - 1) << 16;
     const int64_t y_end = ((int64_t)ZC_BIAS + (int64_t)p->cfg.src_height - 1) << 16;
     const size_t c0 = n << p->shift, c1 = c0 + p->step;
     int64_t xlo, xhi, ylo, yhi;
+    run->row = row;
     run->col = c0;
     run->count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
     run->valid = w[1].valid && w[2].valid &&
@@ -266,6 +317,7 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, zc_run *r
         run->at = none;
         xlo = xhi = ylo = yhi = 0;
     }
+    run->exact = !run->valid && may_sample(p, row, c0, c0 + run->count - 1);
     run->inside = run->valid && xlo >= x_min && xhi < x_end && ylo >= x_min && yhi < y_end;
     /* a pixel's taps are columns floor(x) and floor(x) + 1: all outside when x < -1 or
        x >= W (likewise rows) */
@@ -282,31 +334,49 @@ static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
     rows[3] = held_row(p, k + 2);
 }
 
+static void exact_run(const zc_remap *p, const zc_run *r, void *vctx);
+
 /*
- * Split row `row` of the region (its cell row loaded) into runs, one per grid cell, and
- * hand them to fn. A window of four nodes slides along the row for the curvature terms.
+ * Split row `row` of the region (its cell row loaded) into runs, one per grid cell from
+ * cell n0 on, and hand them to fn up to the first run to be rendered per pixel: that one
+ * is left in *run and its cell returned (SIZE_MAX at the row's end). A window of four
+ * nodes slides along the row for the curvature terms.
  */
-static void walk_row(const zc_remap *p, size_t row, run_fn fn, void *ctx)
+static ZC_NOINLINE size_t walk_row(const zc_remap *p, size_t row, size_t n0, run_fn fn,
+                                   void *ctx, zc_run *run)
 {
     const size_t k = row >> p->shift;
     const uint32_t t = (uint32_t)(row - (k << p->shift));
     const uint32_t *rows[4];
     const size_t cells = p->nodes - 1;
     zc_vnode w[4];
-    zc_run run;
     size_t n;
     cell_row_nodes(p, k, rows);
-    w[0] = vnode(p, rows, (size_t)-1, t); /* no node before the first: invalid */
-    w[1] = vnode(p, rows, 0, t);
-    w[2] = vnode(p, rows, 1, t);
-    w[3] = vnode(p, rows, 2, t);
-    for (n = 0; n < cells && (n << p->shift) < p->cfg.roi_width; n++) {
-        make_run(p, w, n, &run);
-        fn(p, &run, ctx);
+    for (n = 0; n < 4; n++)
+        w[n] = vnode(p, rows, n0 + n - 1, t); /* n0 - 1 wraps for n0 = 0: invalid */
+    for (n = n0; n < cells && (n << p->shift) < p->cfg.roi_width; n++) {
+        make_run(p, w, n, row, run);
+        if (run->exact)
+            return n;
+        fn(p, run, ctx);
         w[0] = w[1];
         w[1] = w[2];
         w[2] = w[3];
         w[3] = vnode(p, rows, n + 3, t);
+    }
+    return SIZE_MAX;
+}
+
+/* Row `row` of the region (its cell row loaded) to fn, the runs the grid cannot represent
+   to exact_run (from here: zc_distort_point's frames then come below this frame, not
+   below walk_row's and fn's). */
+static ZC_NOINLINE void render_row(const zc_remap *p, size_t row, run_fn fn, void *ctx)
+{
+    zc_run run;
+    size_t n = 0;
+    while ((n = walk_row(p, row, n, fn, ctx, &run)) != SIZE_MAX) {
+        exact_run(p, &run, ctx);
+        n++;
     }
 }
 
@@ -330,9 +400,10 @@ static int samples_image(const zc_remap *p, zc_real col, zc_real row)
  * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
  * step/4 and 3 step/4 (where the third-order error left by the curvature correction
  * peaks), the centre on the middle row. The run is built as walk_row builds it. Returns
- * a negative value where the cell straddles a fold in a way that matters: the model is
- * not invertible at a probe point of a valid cell that samples the image, or is, with a
- * source inside the image, at one of a cell with an invalid node.
+ * 0 for a cell not interpolated where no pixel can sample the source (the constant), and
+ * a negative value for one rendered exactly per pixel (right, but slow: a finer grid may
+ * interpolate it) or an interpolated cell straddling a fold in a way that matters (the
+ * model is not invertible at a probe point that samples the image).
  */
 static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
 {
@@ -346,7 +417,9 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
     cell_row_nodes(p, k, rows);
     for (i = 0; i < 4; i++)
         w[i] = vnode(p, rows, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
-    make_run(p, w, n, &r);
+    make_run(p, w, n, row, &r);
+    if (!r.valid) /* the constant is right; per-pixel work is right but slow: a finer grid? */
+        return r.exact ? -1 : 0;
     for (i = 0; i < r.count; i++, step_once(&r.at)) {
         zc_real col, row_e, ic, ir, ec, er, e;
         int st;
@@ -354,15 +427,7 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
             continue;
         st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
                           &col, &row_e);
-        /* A cell with an invalid node is filled with the constant: fine where the model is
-           not invertible either or the pixel's source is outside the image anyway, not
-           where it would sample the image (a finer grid keeps those pixels). A valid cell
-           with a point beyond a fold is fine if the whole cell samples outside the image. */
-        if (!r.valid) {
-            if (st == ZC_OK && samples_image(p, col, row_e))
-                return -1;
-            continue;
-        }
+        /* a point beyond a fold is fine if the whole cell samples outside the image */
         if (st != ZC_OK) {
             if (r.outside)
                 continue;
@@ -432,6 +497,51 @@ static unsigned log2_of(unsigned v)
 
 /* ------------------------------------------------------------------ init */
 
+/*
+ * p->reach = {xu min, xu max, yu min, yu max}: a box holding every ideal point whose
+ * observed position samples the source, i.e. lies in (-1, W) x (-1, H) (o-xy). Such a
+ * point is the undistortion q - d(q) of its observed position q (zc_distort_point accepts
+ * only roots of that), so the box bounds the undistortion of the rectangle. It is
+ * evaluated on a grid of n + 1 = ZC_REACH_SAMPLES points per side (spacing w / n, h / n)
+ * and widened by how far the undistortion of a point of a grid cell can be from that of
+ * its nearest node: at most (1 + |J|) (w + h) / (2 n), |J| the largest row sum of d's
+ * Jacobian over the cell. d is a smooth polynomial at the scale of a cell, so |J| is taken
+ * as twice the largest at the nodes and the bound doubled again: (1 + 2 |J|) (w + h) / n,
+ * plus 1 px for Newton's tolerance. Unbounded where d is not finite.
+ */
+static ZC_NOINLINE void source_reach(zc_remap *p)
+{
+    const zc_real size[2] = {(zc_real)p->cfg.src_width + 1, (zc_real)p->cfg.src_height + 1};
+    const zc_real n = ZC_REACH_SAMPLES - 1, far = ZC_C(1e30);
+    zc_real jmax = 0, margin;
+    int i, k;
+    for (k = 0; k < 4; k++)
+        p->reach[k] = k & 1 ? -far : far;
+    for (i = 0; i < ZC_REACH_SAMPLES * ZC_REACH_SAMPLES; i++) {
+        const zc_real q[2] = {-1 + size[0] * (zc_real)(i % ZC_REACH_SAMPLES) / n,
+                              -1 + size[1] * (zc_real)(i / ZC_REACH_SAMPLES) / n};
+        zc_real d[2], J[4];
+        if (zc_distortion(&p->cfg.src_cam, q[0], q[1], d, J) != ZC_OK) {
+            jmax = far;
+            continue;
+        }
+        for (k = 0; k < 2; k++) {
+            const zc_real u = q[k] - d[k], jk = ZC_FABS(J[2 * k]) + ZC_FABS(J[2 * k + 1]);
+            if (!ZC_FINITE(u) || !(jk <= far))
+                jmax = far; /* unbounded: every ideal point may sample the source */
+            else if (jk > jmax)
+                jmax = jk;
+            if (u < p->reach[2 * k])
+                p->reach[2 * k] = u;
+            if (u > p->reach[2 * k + 1])
+                p->reach[2 * k + 1] = u;
+        }
+    }
+    margin = (1 + 2 * jmax) * (size[0] + size[1]) / n + 1; /* about 2e32 at most: finite */
+    for (k = 0; k < 4; k++)
+        p->reach[k] += k & 1 ? margin : -margin;
+}
+
 static int dst_camera_ok(const zc_intrinsics *d)
 {
     return ZC_FINITE(d->x0) && ZC_FINITE(d->y0) && ZC_FINITE(d->fx) && ZC_FINITE(d->fy) &&
@@ -477,6 +587,7 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
     p->scale_x = cfg->src_cam.fx / cfg->dst_cam.fx;
     p->scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
     p->ready = 0;
+    source_reach(p);
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
         if (step_is_fine(p, shift, shift == min_shift))
             break;
@@ -490,11 +601,52 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
 
 /* ------------------------------------------------------------------ rows */
 
-typedef struct sample_ctx {
+/* What a row's runs go to: the image (xy NULL) or zc_remap_source_coords's positions. */
+typedef struct row_ctx {
     const unsigned char *src;
     size_t src_stride;
     unsigned char *dst; /* first pixel of the output row */
-} sample_ctx;
+    zc_real *xy;
+} row_ctx;
+
+/* A source pixel of either format, or the constant outside the image. */
+static uint32_t any_tap(const zc_remap *p, const row_ctx *c, long x, long y)
+{
+    const unsigned char *row;
+    if (x < 0 || y < 0 || x >= (long)p->cfg.src_width || y >= (long)p->cfg.src_height)
+        return p->cfg.outside;
+    row = c->src + (size_t)y * c->src_stride;
+    return p->cfg.format == ZC_PIXEL_U16 ? ((const uint16_t *)row)[x] : row[x];
+}
+
+/*
+ * Output pixel i of the row from the fixed-point source position (xv, yv), every tap
+ * checked: the blend of the samplers below with a 64-bit sum, for either format (on 8-bit
+ * values it equals the 8-bit one).
+ */
+static void sample_at(const zc_remap *p, const row_ctx *c, size_t i, uint32_t xv, uint32_t yv)
+{
+    const long ix = pixel_index(xv), iy = pixel_index(yv);
+    const int32_t fx = (int32_t)((xv >> 8) & 255), fy = (int32_t)((yv >> 8) & 255);
+    const int32_t p00 = (int32_t)any_tap(p, c, ix, iy), p01 = (int32_t)any_tap(p, c, ix + 1, iy);
+    const int32_t p10 = (int32_t)any_tap(p, c, ix, iy + 1);
+    const int32_t p11 = (int32_t)any_tap(p, c, ix + 1, iy + 1);
+    const int32_t top = (p00 << 8) + (p01 - p00) * fx, bot = (p10 << 8) + (p11 - p10) * fx;
+    const uint32_t v = (uint32_t)((((int64_t)top << 8) + (int64_t)(bot - top) * fy + 32768) >> 16);
+    if (p->cfg.format == ZC_PIXEL_U16)
+        ((uint16_t *)c->dst)[i] = (uint16_t)v;
+    else
+        c->dst[i] = (unsigned char)v;
+}
+
+/* A run partly outside the source (or near its border): every tap checked. */
+static ZC_NOINLINE void border_run(const zc_remap *p, const zc_run *r, const row_ctx *c)
+{
+    zc_stepper s = r->at;
+    size_t i;
+    for (i = 0; i < r->count; i++, step_once(&s))
+        sample_at(p, c, r->col + i, (uint32_t)(s.x >> 16), (uint32_t)(s.y >> 16));
+}
 
 /*
  * Bilinear sampling of one run, for one pixel type T with accumulator ACC. Weights are
@@ -504,12 +656,6 @@ typedef struct sample_ctx {
  * removed once per run, so the fast loop indexes with plain shifts.
  */
 #define ZC_DEFINE_SAMPLER(NAME, T, ACC)                                                     \
-    static uint32_t NAME##_tap(const zc_remap *p, const sample_ctx *c, long x, long y)     \
-    {                                                                                      \
-        if (x < 0 || y < 0 || x >= (long)p->cfg.src_width || y >= (long)p->cfg.src_height) \
-            return p->cfg.outside;                                                         \
-        return ((const T *)(c->src + (size_t)y * c->src_stride))[x];                       \
-    }                                                                                      \
     static T NAME##_blend(int32_t p00, int32_t p01, int32_t p10, int32_t p11, int32_t fx,  \
                           int32_t fy)                                                      \
     {                                                                                      \
@@ -519,7 +665,7 @@ typedef struct sample_ctx {
     }                                                                                      \
     static void NAME(const zc_remap *p, const zc_run *r, void *vctx)                       \
     {                                                                                      \
-        const sample_ctx *c = (const sample_ctx *)vctx;                                    \
+        const row_ctx *c = (const row_ctx *)vctx;                                          \
         T *out = (T *)c->dst + r->col;                                                     \
         const size_t count = r->count;                                                     \
         zc_stepper s = r->at;                                                              \
@@ -540,20 +686,51 @@ typedef struct sample_ctx {
                                       (int32_t)((yv >> 8) & 255));                         \
             }                                                                              \
         } else {                                                                           \
-            for (i = 0; i < count; i++, step_once(&s)) {                                   \
-                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
-                const long ix = pixel_index(xv), iy = pixel_index(yv);                     \
-                out[i] = NAME##_blend(                                                     \
-                    (int32_t)NAME##_tap(p, c, ix, iy), (int32_t)NAME##_tap(p, c, ix + 1, iy), \
-                    (int32_t)NAME##_tap(p, c, ix, iy + 1),                                 \
-                    (int32_t)NAME##_tap(p, c, ix + 1, iy + 1), (int32_t)((xv >> 8) & 255), \
-                    (int32_t)((yv >> 8) & 255));                                           \
-            }                                                                              \
+            border_run(p, r, c);                                                           \
         }                                                                                  \
     }
 
 ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t)
 ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t)
+
+/* A position as zc_remap_source_coords gives it: o-xy, or the invalid marker. */
+static void coords_of(const zc_remap *p, int valid, uint32_t xv, uint32_t yv, zc_real *o)
+{
+    if (!valid) {
+        o[0] = o[1] = -2 * (zc_real)ZC_REMAP_MAX_DIM;
+        return;
+    }
+    o[0] = (zc_real)(xv >> 8) / 256 - ZC_BIAS;
+    o[1] = (zc_real)(p->cfg.src_height - 1) - ((zc_real)(yv >> 8) / 256 - ZC_BIAS);
+}
+
+/*
+ * A run the grid cannot represent but whose pixels may sample the source: every pixel
+ * from its own zc_distort_point position, in the grid's fixed point (so rounded to
+ * 1/256 px), sampled like the grid's positions (or written, for zc_remap_source_coords);
+ * the constant (the invalid marker) where the model is not invertible or the position is
+ * beyond the coordinate limits.
+ */
+static ZC_NOINLINE void exact_run(const zc_remap *p, const zc_run *r, void *vctx)
+{
+    const row_ctx *c = (const row_ctx *)vctx;
+    size_t i;
+    for (i = r->col; i < r->col + r->count; i++) {
+        zc_real col, row;
+        uint32_t xv = 0, yv = 0;
+        if (exact_source(p, (zc_real)(p->cfg.roi_col + i), (zc_real)(p->cfg.roi_row + r->row),
+                         &col, &row) == ZC_OK) {
+            xv = fixed_of(col);
+            yv = fixed_of(row);
+        }
+        if (xv == 0 || yv == 0)
+            xv = yv = 0; /* 16384 px outside: all four taps are the constant */
+        if (c->xy != NULL)
+            coords_of(p, xv != 0, xv, yv, c->xy + 2 * i);
+        else
+            sample_at(p, c, i, xv, yv);
+    }
+}
 
 /* Bytes needed to hold `rows` rows of `row_bytes` with the given stride; 0 on overflow. */
 static size_t span_bytes(size_t rows, size_t stride, size_t row_bytes)
@@ -573,7 +750,7 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
                   size_t dst_stride)
 {
     size_t bpp, src_row, dst_row, need, r;
-    sample_ctx ctx;
+    row_ctx ctx;
     if (!plan_ok(plan) || src == NULL || dst == NULL)
         return ZC_ERR_INVAL;
     bpp = bytes_per_pixel(plan->cfg.format);
@@ -595,47 +772,40 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
         return ZC_ERR_NOSPACE;
     ctx.src = (const unsigned char *)src;
     ctx.src_stride = src_stride;
+    ctx.xy = NULL;
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
         load_cell_row(plan, (first_row + r) >> plan->shift);
-        walk_row(plan, first_row + r, bpp == 2 ? sample_run_u16 : sample_run_u8, &ctx);
+        render_row(plan, first_row + r, bpp == 2 ? sample_run_u16 : sample_run_u8, &ctx);
     }
     return ZC_OK;
 }
 
 /* ------------------------------------------------------------------ coordinates */
 
-typedef struct coords_ctx {
-    zc_real *xy;
-} coords_ctx;
-
 /* The position the sampler uses, (v >> 8) / 256 - bias, in o-xy. */
 static void coords_run(const zc_remap *p, const zc_run *r, void *vctx)
 {
-    const coords_ctx *c = (const coords_ctx *)vctx;
-    const zc_real top = (zc_real)(p->cfg.src_height - 1);
+    const row_ctx *c = (const row_ctx *)vctx;
     zc_stepper s = r->at;
     size_t i;
-    for (i = 0; i < r->count; i++, step_once(&s)) {
-        zc_real *o = c->xy + 2 * (r->col + i);
-        if (!r->valid) {
-            o[0] = o[1] = -2 * (zc_real)ZC_REMAP_MAX_DIM;
-        } else {
-            o[0] = (zc_real)((uint32_t)(s.x >> 16) >> 8) / 256 - ZC_BIAS;
-            o[1] = top - ((zc_real)((uint32_t)(s.y >> 16) >> 8) / 256 - ZC_BIAS);
-        }
-    }
+    for (i = 0; i < r->count; i++, step_once(&s))
+        coords_of(p, r->valid, (uint32_t)(s.x >> 16), (uint32_t)(s.y >> 16),
+                  c->xy + 2 * (r->col + i));
 }
 
 int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
 {
-    coords_ctx ctx;
+    row_ctx ctx;
     if (!plan_ok(plan) || xy == NULL || row >= plan->cfg.roi_height)
         return ZC_ERR_INVAL;
     if (n_xy / 2 < plan->cfg.roi_width)
         return ZC_ERR_NOSPACE;
+    ctx.src = NULL;
+    ctx.src_stride = 0;
+    ctx.dst = NULL;
     ctx.xy = xy;
     load_cell_row(plan, row >> plan->shift);
-    walk_row(plan, row, coords_run, &ctx);
+    render_row(plan, row, coords_run, &ctx);
     return ZC_OK;
 }

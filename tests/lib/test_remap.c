@@ -458,6 +458,50 @@ static void tiny_images_and_extreme_output_cameras(void **state)
     }
 }
 
+static void steep_cells_exact_at_every_output_scale(void **state)
+{
+    /* Output cameras 9 to 1600 times wider than the lens, centred off the source's centre
+       and off the probed cells: near the output's centre a grid cell spans far more than
+       the source, so the grid cannot represent it. Those cells must still match the exact
+       reference (rendered per pixel), for a barrel lens (no fold) and a pincushion lens
+       whose fold is in view; every case really samples the source somewhere. */
+    static const double f_out[] = {0.5, 2.3, 7, 25, 90};
+    size_t lens, k;
+    (void)state;
+    for (lens = 0; lens < 2; lens++)
+        for (k = 0; k < sizeof f_out / sizeof f_out[0]; k++) {
+            zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U16);
+            uint32_t *img = make_image(640, 480, SCENE_U16_TOP);
+            size_t i, j, sampling = 0;
+            unsigned step;
+            double e;
+            if (lens == 1) {
+                c.src_cam.a1 = 0.02;
+                c.src_cam.a2 = c.src_cam.a3 = 0;
+            }
+            c.dst_width = c.roi_width = 320;
+            c.dst_height = c.roi_height = 240;
+            c.dst_cam.fx = c.dst_cam.fy = f_out[k];
+            c.dst_cam.x0 = 141.1;
+            c.dst_cam.y0 = 97.9;
+            c.outside = 65300; /* in the scene's range: the border blends at <= 255 levels/px */
+            for (j = 0; j < 240; j++)
+                for (i = 0; i < 320; i++) {
+                    double x, y;
+                    sampling += exact_source(&c, i, j, &x, &y) && samples_source(&c, x, y);
+                }
+            print_message("      %s lens, output f %.1f: %zu pixels sample the source\n",
+                          lens ? "pincushion" : "barrel", f_out[k], sampling);
+            assert_true(sampling > 0);
+            assert_close_to_reference(remap_and_compare(&c, img, 13));
+            e = worst_coordinate_error_of(&c, &step, 1);
+            print_message("      grid step %u, worst coordinate error where it matters %.5f px\n",
+                          step, e);
+            assert_true(e <= 0.02);
+            free(img);
+        }
+}
+
 static void band_order_does_not_matter(void **state)
 {
     /* Bands bottom-up (no node reuse) give the same bytes as one call over the frame. */
@@ -603,6 +647,7 @@ int main(void)
         cmocka_unit_test(other_output_camera_and_constant_outside),
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
         cmocka_unit_test(tiny_images_and_extreme_output_cameras),
+        cmocka_unit_test(steep_cells_exact_at_every_output_scale),
         cmocka_unit_test(band_order_does_not_matter),
         cmocka_unit_test(init_rejects_bad_config_without_writing),
         cmocka_unit_test(rows_reject_bad_buffers_without_writing),

@@ -33,9 +33,22 @@
  *   matters: points whose exact and interpolated positions both sample nothing of the
  *   source (more than a pixel outside it) are the constant either way and are not probed.
  *   Four rows of grid nodes are held in working memory.
- *   Where the distortion cannot be inverted (zc_distort_point fails: the lens folds over,
- *   far outside its image circle) a grid node is invalid and every output pixel of the
- *   grid cells touching it gets the constant `outside`.
+ *   Cells the grid cannot represent are not interpolated: a cell with an invalid node
+ *   (zc_distort_point fails, e.g. beyond the lens's fold, or a position beyond 16000 px),
+ *   a cell whose nodes lie more than 8 source px per output px apart down or across (an
+ *   output camera far wider than the lens), or one whose third differences (from the
+ *   neighbouring nodes, where they exist) bound the interpolation error above 0.0085 px
+ *   down or across. If no pixel of such a cell can sample the source (its ideal points
+ *   lie outside a box bounding the undistortion of the source rectangle widened by one
+ *   pixel, computed at init from 81 evaluations of zc_distortion and a margin for what
+ *   lies between them), it gets the constant `outside`; otherwise each of its pixels is
+ *   computed exactly (zc_distort_point per pixel, then the same 1/256 px rounding and
+ *   bilinear sampling, the constant where the model is not invertible). The step probe
+ *   counts such per-pixel cells as failing at all but the smallest step, so a finer grid
+ *   is preferred where it can interpolate them. Ordinary lenses and output cameras never
+ *   take that path (measured: no per-pixel cell for the lenses of tests/lib/test_remap.c
+ *   and bench/bench_remap.cpp at 640x480 .. 1920x1080, output focal lengths 0.15x .. 2x
+ *   the lens's); such a cell costs a Newton solve per pixel.
  *
  * Errors: every function returns ZC_OK or a negative ZC_ERR_*; on error nothing is written
  * (neither the output image nor the plan, except as stated).
@@ -85,6 +98,7 @@ typedef struct zc_remap_config {
 typedef struct zc_remap {
     zc_remap_config cfg;
     zc_real scale_x, scale_y; /* src.f / dst.f */
+    zc_real reach[4];         /* ideal box that can sample the source: x min, max, y min, max */
     uint32_t *slot[4];        /* node rows in working memory, interleaved (col, row) */
     size_t slot_row[4];       /* node row held by each slot, or SIZE_MAX */
     size_t nodes;             /* grid nodes per row */
@@ -146,8 +160,9 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
  * The source positions the sampler uses for row `row` of the region of interest, exactly
  * as zc_remap_rows uses them (grid interpolation and 1/256 px rounding included), in the
  * source's o-xy (pixels, y up): xy[2c], xy[2c + 1] for column c = 0 .. roi_width - 1.
- * Pixels whose grid cell is invalid (see Method) get x = y = -2 * ZC_REMAP_MAX_DIM,
- * outside every source image. For verification and for callers that sample themselves.
+ * Pixels without a source position (their cell not interpolated, see Method, and the
+ * model not invertible there or the position beyond 16000 px; or their interpolated cell
+ * beyond the coordinate range) get x = y = -2 * ZC_REMAP_MAX_DIM, outside every source image. For verification and for callers that sample themselves.
  * Errors: ZC_ERR_INVAL for NULL, an uninitialised plan or row >= roi_height;
  * ZC_ERR_NOSPACE when n_xy < 2 * roi_width. Nothing written on error.
  */
