@@ -41,12 +41,11 @@ static size_t bytes_per_pixel(int format)
     return format == ZC_PIXEL_U16 ? 2 : 1;
 }
 
-/* Grid cells needed to cover n output pixels (nodes at 0, s, 2s, ... reaching >= n-1). */
+/* Grid cells needed to cover n output pixels: cell c holds pixels c s .. c s + s - 1, so
+   ceil(n / s) of them (nodes at 0, s, .., reaching >= n; at most (n - 1) / s + 2 nodes). */
 static size_t cells_for(size_t n, unsigned shift)
 {
-    size_t s = (size_t)1 << shift;
-    size_t c = (n - 1 + s - 1) >> shift;
-    return c == 0 ? 1 : c;
+    return (n + ((size_t)1 << shift) - 1) >> shift;
 }
 
 /* The plan lives at the start of the working memory while zc_remap_init builds it. */
@@ -187,7 +186,8 @@ typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
 /* A node's value on the current output row: one coordinate per call. */
 typedef struct zc_vnode {
     uint32_t x, y;
-    int valid;
+    unsigned char valid; /* a value (usable as a neighbour's curvature term) */
+    unsigned char fine;  /* and the grid represents the mapping down the column there */
 } zc_vnode;
 
 static int node_valid(const uint32_t *row, size_t n)
@@ -201,19 +201,24 @@ static int steep(int64_t a, int64_t b, unsigned shift)
     return (a > b ? a - b : b - a) > ((int64_t)ZC_STEEP_PX << (16 + shift));
 }
 
+/* Does the grid represent the mapping over the interval (a, b) (neighbours am, bp as for
+   curvature2)? Not when it is steep (see steep) or its third difference (with both
+   neighbours) is beyond ZC_D3_LIMIT. Inlined, like curvature2: frames of their own would
+   deepen the remap calls beyond remap.h's stack bound. */
+static ZC_ALWAYS_INLINE int represented(int64_t am, int have_am, int64_t a, int64_t b,
+                                        int64_t bp, int have_bp, unsigned shift)
+{
+    const int64_t d3 = (a - 2 * b + bp) - (am - 2 * a + b);
+    return !steep(a, b, shift) &&
+           !(have_am && have_bp && (d3 > ZC_D3_LIMIT || -d3 > ZC_D3_LIMIT));
+}
+
 /* Sum of the second differences at both ends of an interval (a, b), with neighbours am
-   before a and bp after b when they exist: 2x the one there is, 0 without either.
-   ZC_NOT_FINE when the interval is steep (see steep) or its third difference (with both
-   neighbours) beyond ZC_D3_LIMIT: the grid does not represent the mapping there. */
-#define ZC_NOT_FINE INT64_MIN
-/* Inlined: a frame of its own would deepen the remap calls beyond remap.h's stack bound. */
+   before a and bp after b when they exist: 2x the one there is, 0 without either. */
 static ZC_ALWAYS_INLINE int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b,
-                                           int64_t bp, int have_bp, unsigned shift)
+                                           int64_t bp, int have_bp)
 {
     const int64_t lo = am - 2 * a + b, hi = a - 2 * b + bp;
-    if (steep(a, b, shift) ||
-        (have_am && have_bp && (hi - lo > ZC_D3_LIMIT || lo - hi > ZC_D3_LIMIT)))
-        return ZC_NOT_FINE;
     if (have_am && have_bp)
         return lo + hi;
     if (have_am)
@@ -225,7 +230,8 @@ static ZC_ALWAYS_INLINE int64_t curvature2(int64_t am, int have_am, int64_t a, i
  * Value of node column n at row t (0 .. step-1) of the cell row between node rows A and B
  * (am above A, bp below B, NULL where absent), one coordinate c (0: column, 1: row):
  *   v = ((h - t) A + t B) / h - t (h - t) S2 / (4 h^2),   S2 = curvature2(...)
- * exact for quadratics in the row direction. Returns 0 when out of range.
+ * exact for quadratics in the row direction. Returns 0 when out of range, else 1, or 2
+ * where the grid does not represent the mapping down the column (see represented).
  */
 static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
                     const uint32_t *bp, size_t n, int c, uint32_t t, unsigned shift,
@@ -233,27 +239,28 @@ static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
 {
     const int64_t h = (int64_t)1 << shift;
     const int64_t A = a[2 * n + c], B = b[2 * n + c];
-    const int64_t S2 = curvature2(node_valid(am, n) ? am[2 * n + c] : 0, node_valid(am, n), A, B,
-                                  node_valid(bp, n) ? bp[2 * n + c] : 0, node_valid(bp, n), shift);
-    int64_t num;
-    if (S2 == ZC_NOT_FINE)
-        return 0;
-    num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
+    const int have_am = node_valid(am, n), have_bp = node_valid(bp, n);
+    const int64_t Am = have_am ? am[2 * n + c] : 0, Bp = have_bp ? bp[2 * n + c] : 0;
+    const int64_t S2 = curvature2(Am, have_am, A, B, Bp, have_bp);
+    const int64_t num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
     if (num < 0 || (num >> (2 * shift)) >= (int64_t)ZC_NODE_INVALID)
         return 0;
     *out = (uint32_t)(num >> (2 * shift));
-    return 1;
+    return represented(Am, have_am, A, B, Bp, have_bp, shift) ? 1 : 2;
 }
 
-/* A node column's value at row t of the cell row; invalid also where the grid does not
-   represent the mapping down the column (curvature2: the cells beside it are then not
-   interpolated, see make_run). */
+/* A node column's value at row t of the cell row; not fine where the grid does not
+   represent the mapping down the column (the cells beside it are then not interpolated,
+   see make_run; the value still serves their neighbours' curvature terms). */
 static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
 {
-    zc_vnode v = {0, 0, 0};
-    if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n))
-        v.valid = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x) &&
-                  vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y);
+    zc_vnode v = {0, 0, 0, 0};
+    if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n)) {
+        const int cx = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x);
+        const int cy = cx ? vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y) : 0;
+        v.valid = cx && cy;
+        v.fine = cx == 1 && cy == 1;
+    }
     return v;
 }
 
@@ -270,12 +277,11 @@ static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, i
 {
     const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
-    const int64_t S2 = curvature2(c ? w[0].y : w[0].x, w[0].valid, P0, P1,
-                                  c ? w[3].y : w[3].x, w[3].valid, shift);
-    int64_t bulge;
-    if (S2 == ZC_NOT_FINE)
+    const int64_t Pm = c ? w[0].y : w[0].x, Pp = c ? w[3].y : w[3].x;
+    const int64_t S2 = curvature2(Pm, w[0].valid, P0, P1, Pp, w[3].valid);
+    const int64_t bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
+    if (!represented(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift))
         return 0;
-    bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
     *x0 = P0 * 65536;
     *dx = ((P1 - P0) * 4 * h - (h - 1) * S2) * m;
     *ddx = S2 * 2 * m;
@@ -308,7 +314,7 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, size_t ro
     run->row = row;
     run->col = c0;
     run->count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
-    run->valid = w[1].valid && w[2].valid &&
+    run->valid = w[1].fine && w[2].fine &&
                  horizontal(w, 0, p->shift, &run->at.x, &run->at.dx, &run->at.ddx, &xlo, &xhi) &&
                  horizontal(w, 1, p->shift, &run->at.y, &run->at.dy, &run->at.ddy, &ylo, &yhi);
     if (!run->valid) {

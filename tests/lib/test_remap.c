@@ -502,6 +502,28 @@ static void steep_cells_exact_at_every_output_scale(void **state)
         }
 }
 
+static void last_column_and_row_on_a_node(void **state)
+{
+    /* 321 x 193: the last column and row fall exactly on grid nodes at every step tried
+       (320 and 192 are multiples of 64), so the grid must still cover them (they were
+       left unwritten once: remap_and_compare pre-fills the output with 0xa5). */
+    zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U8);
+    uint32_t *img = make_image(640, 480, SCENE_U8);
+    (void)state;
+    c.dst_width = c.roi_width = 321;
+    c.dst_height = c.roi_height = 193;
+    c.dst_cam.x0 = 160.2;
+    c.dst_cam.y0 = 96.3;
+    c.outside = 40;
+    assert_close_to_reference(remap_and_compare(&c, img, 193));
+    c.roi_width = 65; /* a region of one 64-px cell and a column */
+    c.roi_height = 129;
+    c.roi_col = 17;
+    c.roi_row = 5;
+    assert_close_to_reference(remap_and_compare(&c, img, 50));
+    free(img);
+}
+
 static void band_order_does_not_matter(void **state)
 {
     /* Bands bottom-up (no node reuse) give the same bytes as one call over the frame. */
@@ -648,6 +670,7 @@ int main(void)
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
         cmocka_unit_test(tiny_images_and_extreme_output_cameras),
         cmocka_unit_test(steep_cells_exact_at_every_output_scale),
+        cmocka_unit_test(last_column_and_row_on_a_node),
         cmocka_unit_test(band_order_does_not_matter),
         cmocka_unit_test(init_rejects_bad_config_without_writing),
         cmocka_unit_test(rows_reject_bad_buffers_without_writing),
