@@ -430,8 +430,10 @@ static void fold_in_view_is_constant_beyond_and_accurate_before(void **state)
 static void tiny_images_and_extreme_output_cameras(void **state)
 {
     /* 1 x 1 .. 3 x 2 sources and regions (a single grid cell, nodes beyond the image):
-       still the reference; an output camera so wide that almost every node is beyond
-       the lens's fold: the constant, without reading outside any buffer (ASan run). */
+       still the reference; an output camera 1600 x wider than the lens: the nodes'
+       sources are far outside the image, a few pixels near the centre sample it through
+       cells the grid cannot represent (rendered per pixel), the rest is the constant,
+       all without reading outside any buffer (ASan run). */
     static const size_t sizes[][2] = {{1, 1}, {2, 1}, {1, 3}, {3, 2}, {17, 1}, {1, 17}};
     size_t i;
     (void)state;
