@@ -257,7 +257,8 @@ static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, 
     zc_vnode v = {0, 0, 0, 0};
     if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n)) {
         const int cx = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x);
-        const int cy = cx ? vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y) : 0;
+        const int cy =
+            cx ? vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y) : 0;
         v.valid = cx && cy;
         v.fine = cx == 1 && cy == 1;
     }

@@ -162,7 +162,8 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
  * source's o-xy (pixels, y up): xy[2c], xy[2c + 1] for column c = 0 .. roi_width - 1.
  * Pixels without a source position (their cell not interpolated, see Method, and the
  * model not invertible there or the position beyond 16000 px; or their interpolated cell
- * beyond the coordinate range) get x = y = -2 * ZC_REMAP_MAX_DIM, outside every source image. For verification and for callers that sample themselves.
+ * beyond the coordinate range) get x = y = -2 * ZC_REMAP_MAX_DIM, outside every source
+ * image. For verification and for callers that sample themselves.
  * Errors: ZC_ERR_INVAL for NULL, an uninitialised plan or row >= roi_height;
  * ZC_ERR_NOSPACE when n_xy < 2 * roi_width. Nothing written on error.
  */
