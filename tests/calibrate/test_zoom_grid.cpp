@@ -3,6 +3,7 @@
 // sigmas, GRID.csv that `table build` reads, a table whose lookups between the calibrated
 // settings follow the lens, and the errors for manifests and observations that do not fit.
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -30,15 +31,16 @@ namespace {
 
 // The simulated lens: fx from 1300 to 11000 px over zoom 0..1000 steps (exponential, as
 // zoom lenses roughly are), a few per cent of focus breathing over focus 0..1000, barrel
-// distortion that fades towards the tele end, a principal point that wanders 2 px.
+// distortion that fades towards the tele end, and a principal point that stays put (the
+// paper finds it stable within 0.5 px under zooming, section 6.1).
 Intrinsics lens_at(double zoom, double focus)
 {
     const double z = zoom / 1000, f = focus / 1000;
     Intrinsics k = Intrinsics::Zero();
     k(adjust::FX) = 1300 * std::exp(std::log(11000.0 / 1300.0) * z) * (1 + 0.03 * (f - 0.5));
     k(adjust::FY) = k(adjust::FX) * 1.0004;
-    k(adjust::X0) = 350 + 2 * z;
-    k(adjust::Y0) = 349 - 1.5 * z;
+    k(adjust::X0) = 350.7;
+    k(adjust::Y0) = 348.6;
     k(adjust::A1) = -3e-3 * (1 - 0.8 * z);
     k(adjust::A2) = 1e-4 * (1 - z);
     k(adjust::P1) = 2e-6;
@@ -100,11 +102,13 @@ Simulated simulate_grid()
     return s;
 }
 
+// As the paper calibrates: p3 fixed, the principal point fixed where zooming found it.
 zoom::GridOptions default_options()
 {
     zoom::GridOptions opt;
     opt.fixed.intrinsics(adjust::P3) = true;
     opt.size = {700, 700};
+    opt.principal_point = Eigen::Vector2d(350.7, 348.6);
     return opt;
 }
 
@@ -124,8 +128,8 @@ static void every_setting_is_recovered_within_its_sigmas(void **state)
         assert_int_equal(r.images.size(), 3);
         // 0.1 px noise: sigma0 within 15 % of it (a few hundred redundant equations).
         assert_true(std::fabs(r.sigma0 - 0.1) < 0.015);
-        for (int k : {adjust::FX, adjust::FY, adjust::X0, adjust::Y0}) {
-            // 4.5 sigma: 15 settings x 4 parameters, a false alarm is < 1e-3 likely.
+        for (int k : {adjust::FX, adjust::FY, adjust::A1}) {
+            // 4.5 sigma: 15 settings x 3 parameters, a false alarm is < 1e-3 likely.
             if (!(std::fabs(r.value(k) - t(k)) < 4.5 * r.sigma(k)))
                 std::printf("zoom %g focus %g %s: true %.6g est %.6g sigma %.3g\n", r.zoom, r.focus,
                             adjust::intrinsic_name(k), t(k), r.value(k), r.sigma(k));
@@ -173,19 +177,35 @@ static void grid_csv_builds_a_table_that_follows_the_lens(void **state)
     assert_int_equal(zc_table_lookup(&tab, 1200, 500, &clamped), ZC_WARN_CLAMPED);
 }
 
-static void a_fixed_principal_point_is_kept_at_every_setting(void **state)
+static void the_principal_point_is_kept_where_fixed_and_uncertain_at_tele_when_free(void **state)
 {
     (void)state;
     Simulated s = simulate_grid();
     zoom::GridOptions opt = default_options();
-    opt.principal_point = Eigen::Vector2d(351, 348);
     zoom::GridResult g = zoom::calibrate_grid(s.obs, "obs.csv", s.captures, "captures.csv", opt);
     for (const auto &r : g.settings) {
-        assert_true(r.value(adjust::X0) == 351 && r.value(adjust::Y0) == 348);
+        assert_true(r.value(adjust::X0) == 350.7 && r.value(adjust::Y0) == 348.6);
         assert_true(r.sigma(adjust::X0) == 0);
     }
     const std::string csv = zoom::format_grid_csv(g, opt);
     assert_true(csv.find("sigma_x0") == std::string::npos && csv.find(",x0,") != std::string::npos);
+    // Why the paper fixes it (section 6.1): free, the principal point of the same object and
+    // geometry is determined to a fraction of a pixel at the wide end and only to tens of
+    // pixels at the tele end, where it trades against the rotation angles.
+    std::vector<Observation> ends;
+    for (const auto &o : s.obs) {
+        const std::string base = o.image.substr(o.image.find('/') + 1);
+        for (const auto &c : s.captures)
+            if (c.file == base && c.focus == 500 && (c.zoom == 0 || c.zoom == 1000))
+                ends.push_back(o);
+    }
+    opt.principal_point.reset();
+    zoom::GridResult free = zoom::calibrate_grid(ends, "obs.csv", s.captures, "captures.csv", opt);
+    assert_int_equal(free.settings.size(), 2);
+    const double wide = free.settings[0].sigma(adjust::X0), tele = free.settings[1].sigma(adjust::X0);
+    std::printf("free principal point: sigma_x0 %.2f px at fx 1300, %.1f px at fx 11000\n", wide, tele);
+    assert_true(wide < 1.0);
+    assert_true(tele > 10 * wide);
 }
 
 static void expect_input_error(const std::function<void()> &f, const char *needle)
@@ -229,7 +249,7 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_setting_is_recovered_within_its_sigmas),
         cmocka_unit_test(grid_csv_builds_a_table_that_follows_the_lens),
-        cmocka_unit_test(a_fixed_principal_point_is_kept_at_every_setting),
+        cmocka_unit_test(the_principal_point_is_kept_where_fixed_and_uncertain_at_tele_when_free),
         cmocka_unit_test(bad_manifests_and_unknown_images_are_named),
     };
     return cmocka_run_group_tests_name("calibrate/zoom_grid", tests, nullptr, nullptr);
