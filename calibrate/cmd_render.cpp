@@ -16,13 +16,14 @@ const char *const kHelp =
     "         --size WxH --f FX[,FY] [--pp X0,Y0] [--r0 R0] [--radial A1,A2,A3]\n"
     "         [--tangential P1,P2,P3]\n"
     "         (--position TX,TY,TZ --angles-deg ALPHA,BETA,GAMMA | --eye X,Y,Z --look-at X,Y,Z\n"
-    "          [--roll-deg R])\n"
+    "          [--up X,Y,Z] [--roll-deg R])\n"
     "         [--supersample 4] [--blur SIGMA_PX] [--lpf CUTOFF] [--jitter SIGMA_PX]\n"
     "         [--noise SIGMA_GREY] [--frames N] [--seed S] [--black 20] [--white 220]\n"
     "         [--background 110]\n\n"
     "Renders TARGET through the camera model of conventions.md (pixel o-xy, y up; distortion\n"
     "eq. 5-7 of the observed pixel; T in mm, angles of eq. 2 in degrees on this command line;\n"
-    "principal point defaults to the image centre, r0 to 200). --lpf is the grabber's\n"
+    "principal point defaults to the image centre, r0 to 200; --up: the world direction\n"
+    "shown up in the image, default 0,0,1). --lpf is the grabber's\n"
     "low-pass cutoff as a fraction of Nyquist (rings at edges); --jitter the per-row\n"
     "horizontal shift; --frames N > 1 averages N frames into a 16-bit PNG (mean * 256).\n"
     "--truth writes every visible control point's true observed pixel (zoomcal CSV).\n";
@@ -48,7 +49,7 @@ int run_render(int argc, char **argv)
     std::vector<char *> av = zc::with_long_output_option(argc, argv, storage);
     zc::cli::Args args(argc, av.data(),
                        {"target", "o", "truth", "size", "f", "pp", "r0", "radial", "tangential", "position",
-                        "angles-deg", "eye", "look-at", "roll-deg", "supersample", "blur", "lpf", "jitter",
+                        "angles-deg", "eye", "look-at", "roll-deg", "up", "supersample", "blur", "lpf", "jitter",
                         "noise", "frames", "seed", "black", "white", "background"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
@@ -90,7 +91,8 @@ int run_render(int argc, char **argv)
         zc::Vec3 T = vec3(args, "position"), ang = vec3(args, "angles-deg");
         cam.pose = zc_pose{T[0], T[1], T[2], ang[0] * deg, ang[1] * deg, ang[2] * deg};
     } else {
-        cam.pose = zc::pose_looking_at(vec3(args, "eye"), vec3(args, "look-at"), args.real("roll-deg", 0) * deg);
+        zc::Vec3 up = args.has("up") ? vec3(args, "up") : zc::Vec3{0, 0, 1};
+        cam.pose = zc::pose_looking_at(vec3(args, "eye"), vec3(args, "look-at"), args.real("roll-deg", 0) * deg, up);
     }
     zc::RenderOptions opt;
     opt.supersample = static_cast<int>(args.integer("supersample", 4));

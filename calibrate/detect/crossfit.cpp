@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "detect/levmar.h"
+#include "detect/lines.h"
 
 namespace zc {
 
@@ -103,7 +104,12 @@ CrossFit fit_cross(const cv::Mat &image, double x0, double y0, const CrossFitOpt
     double fwhm[2];
     for (int i = 0; i < 2; i++)
         fwhm[i] = branch_fwhm(w, n, px, py, phi[i], n / 2.0, lo, hi);
-    double r_ex = opt.exclude_radius > 0 ? opt.exclude_radius : std::max(2.0, 1.5 * std::max(fwhm[0], fwhm[1]));
+    // Where the branches overlap, the image is not the sum of two lines: leave out a disc of
+    // 1.5 line widths, wider for acute crosses, whose overlap reaches further along the
+    // bisector (by 1 / sin of the angle between the branches).
+    double sin_angle = std::max(0.5, std::fabs(std::sin(phi[0] - phi[1])));
+    double r_ex = opt.exclude_radius > 0 ? opt.exclude_radius
+                                         : std::min(n / 2.0, std::max(2.0, 1.5 * std::max(fwhm[0], fwhm[1]) / sin_angle));
 
     std::vector<double> xs, ys, is;
     for (int r = 0; r < w.rows; r++)
@@ -163,39 +169,23 @@ CrossFit fit_cross(const cv::Mat &image, double x0, double y0, const CrossFitOpt
         out.why = "fit did not converge";
         return out;
     }
-    double c1 = std::cos(p(6)), s1 = std::sin(p(6)), c2 = std::cos(p(10)), s2 = std::sin(p(10));
-    double det = c1 * s2 - s1 * c2;
-    if (std::fabs(det) < std::sin(15 * M_PI / 180)) {
-        out.why = "branches nearly parallel";
-        return out;
-    }
     if (p(3) * p(3) < 0.1 * (hi - lo) || p(7) * p(7) < 0.1 * (hi - lo)) {
         out.why = "a branch is too faint";
         return out;
     }
-    // Intersection A q = -(l1, l2), A = [c1 s1; c2 s2].
-    double l1 = p(5), l2 = p(9);
-    double qx = (-l1 * s2 + l2 * s1) / det, qy = (-c1 * l2 + c2 * l1) / det;
-    if (std::hypot(qx - px, qy - py) > n / 2.0) {
+    double sigma0_sq = lm.cost / std::max(1, m - 11);
+    Eigen::MatrixXd C = sigma0_sq * lm.JtJ.ldlt().solve(Eigen::MatrixXd::Identity(11, 11));
+    LineIntersection q = intersect_fitted_lines(p, C, 5, 6, 9, 10);
+    if (!q.ok) {
+        out.why = "branches nearly parallel or singular fit";
+        return out;
+    }
+    if (std::hypot(q.x - px, q.y - py) > n / 2.0) {
         out.why = "centre moved more than half a window";
         return out;
     }
-    // Covariance of the centre: G = d q / d (l1, t1, l2, t2), dq = A^-1 (db - dA q).
-    Eigen::Matrix2d Ainv;
-    Ainv << s2, -s1, -c2, c1;
-    Ainv /= det;
-    Eigen::Matrix<double, 2, 11> G = Eigen::Matrix<double, 2, 11>::Zero();
-    G.col(5) = Ainv * Eigen::Vector2d(-1, 0);
-    G.col(9) = Ainv * Eigen::Vector2d(0, -1);
-    G.col(6) = -Ainv * Eigen::Vector2d(-s1 * qx + c1 * qy, 0);
-    G.col(10) = -Ainv * Eigen::Vector2d(0, -s2 * qx + c2 * qy);
-    double sigma0_sq = lm.cost / std::max(1, m - 11);
-    Eigen::MatrixXd C = lm.JtJ.ldlt().solve(Eigen::MatrixXd::Identity(11, 11));
-    Eigen::Matrix2d Q = sigma0_sq * G * C * G.transpose();
-    if (!Q.allFinite() || Q(0, 0) < 0 || Q(1, 1) < 0) {
-        out.why = "singular fit";
-        return out;
-    }
+    const Eigen::Matrix2d &Q = q.cov;
+    const double qx = q.x, qy = q.y;
     out.ok = true;
     out.x = cx + qx;
     out.y = cy + qy;

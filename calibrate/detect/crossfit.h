@@ -22,7 +22,8 @@ namespace zc {
 
 struct CrossFitOptions {
     int half_window = 15;        // n: window (2n+1)^2 pixels (paper: 31 x 31)
-    double exclude_radius = 0;   // px; 0 = automatic (1.5 x the branches' half-maximum width, >= 2)
+    double exclude_radius = 0;   // px; 0 = automatic: 1.5 x the branches' half-maximum width
+                                 // / sin(angle between the branches), in [2, n/2]
     int max_iterations = 100;
 };
 

@@ -21,12 +21,16 @@ CrossBenchResult run_cross_benchmark(int scenes, unsigned seed)
     Target grid = make_target(TargetKind::grid, tp);
     SceneSpec spec;
     spec.at = {60, 40, 0};
+    spec.up = {0, 1, 0};
     spec.a1 = 0.01;
     spec.distance = 300;
     spec.seed = seed;
     RenderOptions opt;
     opt.blur_sigma = 0.8;
     opt.noise_sigma = 2;
+    // 6 x 6 samples: the renderer's own aliasing error (zero-mean, N-rooks) stays near
+    // 0.003 px; at 4 x 4 it is 0.008 px and would be measured as the fit's error
+    opt.supersample = 6;
     opt.seed = seed;
     std::vector<Scene> views = render_scenes(grid, spec, opt, scenes);
     std::mt19937 rng(seed);

@@ -14,8 +14,8 @@ struct CrossBenchResult {
 
 // `scenes` random views (320 x 240, f = 800 px, a1 = 0.01, 300 mm away, tilted up to 29
 // degrees) of a white-on-black line grid (spacing 20 mm = about 53 px, so that a 31 x 31
-// window holds one cross; lines 1 mm = about 2.7 px), supersample 4, blur 0.8 px, noise 2
-// grey levels; start points = truth + uniform +-0.7 px per axis (a coarse detector's error).
+// window holds one cross; lines 1 mm = about 2.7 px), blur 0.8 px, noise 2
+// supersample 6, grey levels; start points = truth + uniform +-0.7 px per axis (a coarse detector's error).
 CrossBenchResult run_cross_benchmark(int scenes, unsigned seed);
 
 } // namespace zc

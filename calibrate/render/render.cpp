@@ -81,6 +81,16 @@ FaceMap face_map(const Target &t, int f, const Camera &cam)
     return m;
 }
 
+// A reproducible pseudo-random number in [0, 1) for pixel (a, b) (splitmix64 finalizer).
+double hash_unit(int a, int b, uint64_t seed)
+{
+    uint64_t z = seed + 0x9e3779b97f4a7c15ull * (static_cast<uint64_t>(a) * 0x100000001b3ull + static_cast<uint64_t>(b) + 1);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) / 9007199254740992.0;
+}
+
 // Hann-windowed sinc low-pass kernel (row vector), cutoff as a fraction of Nyquist.
 cv::Mat lpf_kernel(double cutoff)
 {
@@ -99,16 +109,18 @@ cv::Mat lpf_kernel(double cutoff)
 
 } // namespace
 
-zc_pose pose_looking_at(const Vec3 &eye, const Vec3 &at, double roll)
+zc_pose pose_looking_at(const Vec3 &eye, const Vec3 &at, double roll, const Vec3 &up)
 {
     Vec3 back = sub(eye, at); // camera z axis: the camera looks along -z
     double d = norm(back);
     if (!(d > 0) || !std::isfinite(d))
         throw UsageError("camera position and look-at point coincide");
     Vec3 z = scale(back, 1 / d);
-    Vec3 up = std::fabs(z[2]) > 0.99 ? Vec3{0, 1, 0} : Vec3{0, 0, 1};
     Vec3 x = cross(up, z);
-    x = scale(x, 1 / norm(x));
+    double nx = norm(x);
+    if (!(nx > 1e-3 * norm(up)))
+        throw UsageError("camera up direction is along the viewing direction");
+    x = scale(x, 1 / nx);
     Vec3 y = cross(z, x);
     double c = std::cos(roll), s = std::sin(roll);
     Vec3 xr = {c * x[0] + s * y[0], c * x[1] + s * y[1], c * x[2] + s * y[2]};
@@ -152,9 +164,14 @@ cv::Mat render_analog(const Target &t, const Camera &cam, const RenderOptions &o
         double *row = img.ptr<double>(r);
         for (int c = 0; c < W; c++) {
             double acc = 0;
+            // N-rooks pattern (all S^2 samples at distinct x and distinct y, so an edge along
+            // a pixel axis is resolved to 1/S^2 px) shifted by a per-pixel pseudo-random
+            // phase, so that what aliasing remains is zero-mean noise, not a bias of a line.
+            double phx = hash_unit(r, c, o.seed), phy = hash_unit(c, r, o.seed ^ 0x5bd1e995u);
             for (int sy = 0; sy < S; sy++)
                 for (int sx = 0; sx < S; sx++) {
-                    double x = c - 0.5 + (sx + 0.5) / S, y = (H - 1 - r) - 0.5 + (sy + 0.5) / S;
+                    double x = c - 0.5 + (sx + (sy + phx) / S) / S;
+                    double y = (H - 1 - r) - 0.5 + (sy + (sx + phy) / S) / S;
                     zc_real xu, yu;
                     double grey = o.background;
                     if (zc_undistort_point(&cam.in, x, y, &xu, &yu) == ZC_OK) {

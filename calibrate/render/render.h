@@ -5,7 +5,8 @@
 // quantization, and averaging of N frames.
 //
 // Pipeline, per image:
-//   1. sensor integration: every pixel is the mean of s x s samples over its area; a
+//   1. sensor integration: every pixel is the mean of s x s samples over its area (an
+//      N-rooks pattern with a per-pixel pseudo-random phase: no aliasing bias); a
 //      sample's observed pixel (o-xy) is undistorted by zc_undistort_point, mapped to each
 //      face through the face's plane homography (built from zc_project_ideal of four face
 //      points, scaled by zc_world_to_camera's depth), and the nearest face hit in front of
@@ -50,10 +51,11 @@ struct RenderOptions {
     uint64_t seed = 1;       // random stream of jitter and noise
 };
 
-// Camera pose with the optical centre at `eye` looking at `at` (world mm), image up as close
-// as possible to world +Z (to +Y when looking along Z), then rolled by `roll` radians about
-// the viewing axis. Throws zc::UsageError when eye == at.
-zc_pose pose_looking_at(const Vec3 &eye, const Vec3 &at, double roll);
+// Camera pose with the optical centre at `eye` looking at `at` (world mm), the image's up
+// direction as close as possible to the world direction `up`, then rolled by `roll` radians
+// (counter-clockwise in the image) about the viewing axis. Throws zc::UsageError when
+// eye == at or `up` is (nearly) along the viewing direction.
+zc_pose pose_looking_at(const Vec3 &eye, const Vec3 &at, double roll, const Vec3 &up = {0, 0, 1});
 
 // Throws zc::UsageError for an unusable camera (size < 8 px or > 16384, invalid intrinsics)
 // or options (supersample < 1 or > 16, frames < 1 or > 1024, negative sigma, cutoff > 1).

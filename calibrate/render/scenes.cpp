@@ -30,7 +30,7 @@ std::vector<Scene> render_scenes(const Target &target, const SceneSpec &spec, co
         s.camera.width = spec.width;
         s.camera.height = spec.height;
         s.camera.in = zc_intrinsics{(spec.width - 1) / 2.0, (spec.height - 1) / 2.0, spec.f, spec.f, 200, spec.a1, 0, 0, 0, 0, 0};
-        s.camera.pose = pose_looking_at(eye, spec.at, roll);
+        s.camera.pose = pose_looking_at(eye, spec.at, roll, spec.up);
         RenderOptions o = opt;
         o.seed = opt.seed + static_cast<uint64_t>(i);
         s.image = render(target, s.camera, o);

@@ -19,7 +19,7 @@ struct Scene {
 
 // `count` views of `target` from random poses: the camera at distance `distance` (mm) from
 // the target's centre `at`, inside a cone of `max_tilt` radians around the direction `axis`
-// (unit), rolled by up to +-`max_roll`, through a camera of the given size, focal length and
+// (unit), image up along `up`, rolled by up to +-`max_roll`, through a camera of the given size, focal length and
 // radial coefficient a1 (r0 = 200, principal point at the centre); rendered with `opt` and
 // opt.seed + index. Deterministic for a given seed.
 struct SceneSpec {
@@ -27,6 +27,7 @@ struct SceneSpec {
     double f = 800, a1 = 0;
     double distance = 400, max_tilt = 0.5, max_roll = 0.3;
     Vec3 at{}, axis{0, 0, 1};
+    Vec3 up{0, 0, 1}; // world direction shown up in the image (pose_looking_at)
     unsigned seed = 1;
 };
 std::vector<Scene> render_scenes(const Target &target, const SceneSpec &spec, const RenderOptions &opt, int count);

@@ -143,7 +143,9 @@ double Target::reflectance(int face, double u, double v) const
         return (dist_to_line(u, s) <= hw || dist_to_line(v, s) <= hw) ? 1.0 : 0.0;
     case TargetKind::grid: {
         double len_u = (p.cols - 1) * s, len_v = (p.rows - 1) * s;
-        bool in_u = u >= -s / 2 && u <= len_u + s / 2, in_v = v >= -s / 2 && v <= len_v + s / 2;
+        // lines run one spacing past the outer crossings, so that a fit window around an
+        // outer crossing (at most 0.8 spacing, detect.cpp) sees no line end
+        bool in_u = u >= -s && u <= len_u + s, in_v = v >= -s && v <= len_v + s;
         if (in_v && u >= -hw && u <= len_u + hw && dist_to_line(u, s) <= hw)
             return 1.0;
         if (in_u && v >= -hw && v <= len_v + hw && dist_to_line(v, s) <= hw)
@@ -222,7 +224,7 @@ Target make_target(TargetKind kind, TargetParams p)
     double umax = (p.cols - 1) * s, vmax = (p.rows - 1) * s, margin = s;
     if (kind == TargetKind::acircles)
         umax = (2 * (p.cols - 1) + 1) * s;
-    if (kind == TargetKind::chessboard)
+    if (kind == TargetKind::chessboard || kind == TargetKind::grid)
         margin = 2 * s;
     t.faces.push_back(plane_face(-margin, umax + margin, -margin, vmax + margin));
     for (int i = 0; i < p.rows; i++)

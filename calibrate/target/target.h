@@ -9,7 +9,8 @@
 //               Control points: the interior crossings (k, l >= 1, inside the face), id
 //               "<face>_<k>_<l>" with face XY (u=X, v=Y), YZ (u=Y, v=Z), ZX (u=Z, v=X).
 //               The camera is expected in the positive octant (in front of all three faces).
-//   grid        flat white line grid on black, rows x cols crossings at (j*s, i*s, 0), a white
+//   grid        flat white line grid on black, rows x cols crossings at (j*s, i*s, 0), the lines
+//               running one spacing past the outer crossings, on a plate 2 spacings wider; a white
 //               dot in the centre of the cell whose lower-left crossing is (rows/2-1, cols/2-1)
 //               (section 6.1.2). Id "<i>_<j>".
 //   chessboard  rows x cols INNER corners at (j*s, i*s, 0), OpenCV's order (index i*cols+j,

@@ -11,10 +11,10 @@
 
 using namespace zc;
 
-// The accuracy figure: blur 0.8 px, noise 2 grey levels, no jitter. Over ~90 crosses
-// of 4 views the RMS error of the fit is 0.0073 px when measured over 8 views (bench); its
-// noise floor (the fit's own sigma) is 0.005 px per axis. Bounds: <= 0.01 px and >= 3 x
-// lower than cornerSubPix (measured 5 x), with every fit succeeding.
+// The accuracy figure: blur 0.8 px, noise 2 grey levels, no jitter. Over ~85 crosses
+// of 4 views the RMS error of the fit is 0.0058-0.0071 px for five seeds (0.0068 px over 8
+// views in bench_crossfit), cornerSubPix's 0.044-0.053 px. Bounds: <= 0.01 px and >= 3 x
+// lower than cornerSubPix, with every fit succeeding.
 static void fit_beats_cornersubpix_on_rendered_crosses(void **)
 {
     CrossBenchResult r = run_cross_benchmark(4, 777);
@@ -39,9 +39,10 @@ static void fit_is_exact_on_a_clean_cross(void **)
     Camera cam;
     cam.width = cam.height = 96;
     cam.in = zc_intrinsics{47.3, 48.1, 800, 800, 200, 0, 0, 0, 0, 0, 0};
-    cam.pose = pose_looking_at({23, 17, 300}, {20.13, 20.29, 0}, 0.4);
+    cam.pose = pose_looking_at({23, 17, 300}, {20.13, 20.29, 0}, 0.4, {0, 1, 0});
     RenderOptions o;
     o.blur_sigma = 0.8;
+    o.supersample = 8; // renderer aliasing ~0.001 px
     cv::Mat img = render(grid, cam, o);
     std::vector<Observation> truth = ground_truth(grid, cam, "one");
     Observation c;

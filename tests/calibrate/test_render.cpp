@@ -44,7 +44,7 @@ static void rendered_circles_sit_at_projected_centres(void **)
     p.feature = 6;
     Target t = make_target(TargetKind::circles, p);
     Camera c = small_camera(0.05);
-    c.pose = pose_looking_at({40, 30, 260}, {40, 30, 0}, 0.2);
+    c.pose = pose_looking_at({40, 30, 260}, {40, 30, 0}, 0.2, {0, 1, 0});
     RenderOptions o;
     o.supersample = 6;
     cv::Mat img;
@@ -80,7 +80,7 @@ static void noise_quantization_and_averaging(void **)
 {
     Target t = make_target(TargetKind::chessboard, TargetParams{});
     Camera c = small_camera(0);
-    c.pose = pose_looking_at({0, 0, 1000}, {0, 0, 2000}, 0); // target behind the camera: flat field
+    c.pose = pose_looking_at({0, 0, 1000}, {0, 0, 2000}, 0, {0, 1, 0}); // target behind the camera: flat field
     RenderOptions o;
     o.supersample = 1;
     o.noise_sigma = 2;
@@ -122,7 +122,7 @@ static void line_jitter_shifts_rows_by_its_sigma(void **)
     p.spacing = 400;
     Target t = make_target(TargetKind::chessboard, p);
     Camera c = small_camera(0);
-    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0); // the edge X = 0 near the centre, vertical
+    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0, {0, 1, 0}); // the edge X = 0 near the centre, vertical
     RenderOptions o;
     o.supersample = 2;
     o.blur_sigma = 1.0;
@@ -148,7 +148,7 @@ static void grabber_lowpass_rings_at_edges(void **)
     p.spacing = 400;
     Target t = make_target(TargetKind::chessboard, p);
     Camera c = small_camera(0);
-    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0);
+    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0, {0, 1, 0});
     RenderOptions o;
     o.supersample = 2;
     double lo, hi;

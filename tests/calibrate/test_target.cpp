@@ -51,7 +51,8 @@ static void grid_has_lines_cells_and_centre_dot(void **)
     assert_true(t.reflectance(0, 105, 85) == 0.0);  // inside a cell
     assert_true(t.reflectance(0, 90, 70) == 1.0);   // the dot: cell (3, 4), centre (90, 70)
     assert_true(t.reflectance(0, 110, 90) == 0.0);  // the symmetric cell has none
-    assert_true(t.reflectance(0, -15, 40) == 0.0);  // lines end half a spacing out
+    assert_true(t.reflectance(0, -15, 40) == 1.0);  // lines run a spacing past the outer crossings
+    assert_true(t.reflectance(0, -25, 40) == 0.0);
 }
 
 static void cube_faces_are_orthogonal_and_points_on_them(void **)

@@ -1,0 +1,86 @@
+// zoomcal detect IMAGE... --target TARGET.yaml -o OBS.csv [--overlay DIR]
+#include <cstdio>
+#include <sys/stat.h>
+
+#include "cli/args.h"
+#include "cli/command.h"
+#include "detect/detect.h"
+#include "target/short_options.h"
+
+namespace {
+
+const char *const kHelp =
+    "usage: zoomcal detect IMAGE... --target TARGET.yaml -o OBS.csv [--overlay DIR]\n"
+    "                      [--window N] [--no-refine] [--keep-going]\n\n"
+    "Finds and identifies the target's control points in every image (paper section 5) and\n"
+    "writes them as observations (image,point,X,Y,Z,x,y,sigma; pixels in o-xy: x = column,\n"
+    "y = (H-1) - row). Line targets (cube, grid) are fitted with Peuchot's cross model over a\n"
+    "(2N+1)^2 window (--window N, default 15: 31 x 31), chessboard corners with a saddle model,\n"
+    "circle centres corrected for perspective; --no-refine keeps the raw detections.\n"
+    "--overlay DIR writes DIR/<image>.overlay.png: identified (green), rejected (red),\n"
+    "missing (yellow). An image without the target is an error (exit 1) unless --keep-going,\n"
+    "which reports it and goes on.\n";
+
+std::string base_name(const std::string &path)
+{
+    size_t s = path.find_last_of('/');
+    return s == std::string::npos ? path : path.substr(s + 1);
+}
+
+int run_detect(int argc, char **argv)
+{
+    std::vector<std::string> storage;
+    std::vector<char *> av = zc::with_long_output_option(argc, argv, storage);
+    zc::cli::Args args(argc, av.data(), {"target", "o", "overlay", "window"}, {"no-refine", "keep-going"});
+    if (args.help()) {
+        std::fputs(kHelp, stdout);
+        return 0;
+    }
+    if (args.positional().empty())
+        throw zc::UsageError("no IMAGE given");
+    zc::Target target = zc::read_target(args.str("target"));
+    std::string out = args.str("o");
+    zc::DetectOptions opt;
+    opt.refine = !args.flag("no-refine");
+    long n = args.integer("window", 15);
+    if (n < 4 || n > 100)
+        throw zc::UsageError("option --window must be in [4, 100]");
+    opt.fit.half_window = static_cast<int>(n);
+    std::string overlay = args.str("overlay", "");
+    if (!overlay.empty()) {
+        struct stat st;
+        if (stat(overlay.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+            throw zc::InputError(overlay + ": overlay directory does not exist");
+    }
+    std::vector<zc::Observation> all;
+    int failed = 0;
+    for (const std::string &path : args.positional()) {
+        try {
+            cv::Mat img = zc::read_image(path);
+            zc::Detection det = zc::detect_target(img, target, path, opt);
+            std::fprintf(stderr, "zoomcal detect: %s: %zu points identified, %zu rejected, %zu missing\n",
+                         path.c_str(), det.points.size(), det.rejected.size(), det.missing.size());
+            for (const std::string &why : det.rejected_why)
+                if (why.compare(0, 5, "face ") == 0)
+                    std::fprintf(stderr, "zoomcal detect: %s: %s\n", path.c_str(), why.c_str());
+            all.insert(all.end(), det.points.begin(), det.points.end());
+            if (!overlay.empty())
+                zc::write_overlay(overlay + "/" + base_name(path) + ".overlay.png", img, det);
+        } catch (const zc::InputError &e) {
+            if (!args.flag("keep-going"))
+                throw;
+            std::fprintf(stderr, "zoomcal detect: %s\n", e.what());
+            failed++;
+        }
+    }
+    if (all.empty())
+        throw zc::InputError("no control point found in any image");
+    zc::write_observations(out, all);
+    std::fprintf(stderr, "zoomcal detect: %zu observations -> %s%s\n", all.size(), out.c_str(),
+                 failed ? (" (" + std::to_string(failed) + " images without the target)").c_str() : "");
+    return 0;
+}
+
+} // namespace
+
+ZC_REGISTER_COMMAND(detect, "detect", "find and identify control points in images (OBS.csv)", run_detect);
