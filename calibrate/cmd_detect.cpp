@@ -1,5 +1,6 @@
 // zoomcal detect IMAGE... --target TARGET.yaml -o OBS.csv [--overlay DIR]
 #include <cstdio>
+#include <cstdlib>
 #include <sys/stat.h>
 
 #include "cli/args.h"
@@ -19,7 +20,7 @@ const char *const kHelp =
     "circle centres corrected for perspective; --no-refine keeps the raw detections.\n"
     "--overlay DIR writes DIR/<image>.overlay.png: identified (green), rejected (red),\n"
     "missing (yellow). An image without the target is an error (exit 1) unless --keep-going,\n"
-    "which reports it and goes on.\n";
+    "which reports it and goes on. $ZC_DETECT_VERBOSE set: every rejected point's reason.\n";
 
 std::string base_name(const std::string &path)
 {
@@ -61,7 +62,7 @@ int run_detect(int argc, char **argv)
             std::fprintf(stderr, "zoomcal detect: %s: %zu points identified, %zu rejected, %zu missing\n",
                          path.c_str(), det.points.size(), det.rejected.size(), det.missing.size());
             for (const std::string &why : det.rejected_why)
-                if (why.compare(0, 5, "face ") == 0)
+                if (why.compare(0, 5, "face ") == 0 || std::getenv("ZC_DETECT_VERBOSE"))
                     std::fprintf(stderr, "zoomcal detect: %s: %s\n", path.c_str(), why.c_str());
             all.insert(all.end(), det.points.begin(), det.points.end());
             if (!overlay.empty())

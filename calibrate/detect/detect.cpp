@@ -88,53 +88,89 @@ bool labels_consistent(const CellGraph &g, const FaceLabels &f)
     return true;
 }
 
-// Fits every labelled crossing of one face that is a control point.
+// Fits every labelled crossing of one face that is a control point, in two passes: first
+// the crossings seen by all four cells (their start, the mean of the cells' corners, is
+// within ~1 px), then the others (at the target's border the corners are up to a line width
+// off): those start from, and must land near, the position predicted by a homography of
+// the fitted crossings within two steps (label space), when there are four of them.
 void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &g, const FaceLabels &labels,
               const std::string &name, const DetectOptions &opt, std::map<int, Observation> &found, Detection &det)
 {
     std::vector<double> scale = crossing_scales(g);
     // A crossing split in two (labels_consistent) starts from the mean of its parts.
-    std::map<std::pair<int, int>, std::pair<cv::Point2d, int>> parts;
+    struct Parts {
+        cv::Point2d sum;
+        int n = 0, corners = 0;
+        double scale = 1e30;
+    };
+    std::map<std::pair<int, int>, Parts> parts;
     for (const auto &kv : labels.assign) {
-        auto &pc = parts[{kv.second.x, kv.second.y}];
-        pc.first += g.crossings[kv.first];
-        pc.second++;
+        Parts &pc = parts[{kv.second.x, kv.second.y}];
+        pc.sum += g.crossings[kv.first];
+        pc.n++;
+        pc.corners += g.corner_count[kv.first];
+        pc.scale = std::min(pc.scale, scale[kv.first]);
     }
-    for (const auto &kv : labels.assign) {
-        std::string id = t.kind == TargetKind::cube
-                             ? t.faces[face].name + "_" + std::to_string(kv.second.x) + "_" + std::to_string(kv.second.y)
-                             : std::to_string(kv.second.y) + "_" + std::to_string(kv.second.x);
-        int k = t.find(id);
-        if (k < 0 || found.count(k))
-            continue; // an edge or border crossing, not a control point; or a split crossing
-        const auto &pc = parts[{kv.second.x, kv.second.y}];
-        const cv::Point2d start = pc.first / pc.second;
-        Observation o;
-        o.image = name;
-        o.point = id;
-        o.X = t.points[k].X[0];
-        o.Y = t.points[k].X[1];
-        o.Z = t.points[k].X[2];
-        o.x = start.x;
-        o.y = start.y;
-        if (opt.refine) {
-            CrossFitOptions fo = opt.fit;
-            fo.half_window = std::min(fo.half_window, std::max(4, static_cast<int>(0.8 * scale[kv.first] - 1)));
-            CrossFit f = fit_cross(image, start.x, start.y, fo);
-            // Accepted near the crossing and with a sigma a cross fit reaches (a good fit is
-            // at 0.002-0.05 px; a window holding other lines or a fold, 0.3 px and more).
-            bool near = std::hypot(f.x - start.x, f.y - start.y) <= std::max(2.0, 0.2 * scale[kv.first]);
-            if (!f.ok || !near || f.sigma > 0.25) {
-                det.rejected.push_back(start);
-                det.rejected_why.push_back(id + ": " + (!f.ok ? f.why : !near ? "fit far from the crossing" : "fit too uncertain"));
+    std::map<std::pair<int, int>, cv::Point2d> fitted; // label -> fitted centre
+    for (int pass = 0; pass < 2; pass++)
+        for (const auto &[label, pc] : parts) {
+            if ((pass == 0) != (pc.corners >= 4))
                 continue;
+            std::string id = t.kind == TargetKind::cube
+                                 ? t.faces[face].name + "_" + std::to_string(label.first) + "_" + std::to_string(label.second)
+                                 : std::to_string(label.second) + "_" + std::to_string(label.first);
+            int k = t.find(id);
+            if (k < 0)
+                continue; // an edge or border crossing, not a control point
+            cv::Point2d start = pc.sum / pc.n;
+            double allowed = std::max(1.5, 0.1 * pc.scale);
+            bool predicted = pass == 0;
+            if (pass == 1) {
+                std::vector<cv::Point2d> uv, xy;
+                for (const auto &[l2, p2] : fitted)
+                    if (std::abs(l2.first - label.first) <= 2 && std::abs(l2.second - label.second) <= 2) {
+                        uv.emplace_back(l2.first, l2.second);
+                        xy.push_back(p2);
+                    }
+                if (uv.size() >= 4) {
+                    cv::Mat H = cv::findHomography(uv, xy, 0);
+                    if (!H.empty()) {
+                        std::vector<cv::Point2d> in{cv::Point2d(label.first, label.second)}, out;
+                        cv::perspectiveTransform(in, out, H);
+                        start = out[0];
+                        predicted = true;
+                    }
+                }
             }
-            o.x = f.x;
-            o.y = f.y;
-            o.sigma = std::max(f.sigma, 1e-6);
+            Observation o;
+            o.image = name;
+            o.point = id;
+            o.X = t.points[k].X[0];
+            o.Y = t.points[k].X[1];
+            o.Z = t.points[k].X[2];
+            o.x = start.x;
+            o.y = start.y;
+            if (opt.refine) {
+                CrossFitOptions fo = opt.fit;
+                fo.half_window = std::min(fo.half_window, std::max(4, static_cast<int>(0.8 * pc.scale - 1)));
+                CrossFit f = fit_cross(image, start.x, start.y, fo);
+                // Accepted near the (predicted) crossing, with a sigma a cross fit reaches
+                // (0.002-0.1 px; a window holding other lines or a fold: 0.3 px and more).
+                bool near = predicted && std::hypot(f.x - start.x, f.y - start.y) <= allowed;
+                if (!f.ok || !near || f.sigma > 0.25) {
+                    det.rejected.push_back(start);
+                    det.rejected_why.push_back(id + ": " + (!f.ok ? f.why : !predicted ? "no fitted neighbours to check it"
+                                                                   : !near ? "fit far from the crossing"
+                                                                           : "fit too uncertain"));
+                    continue;
+                }
+                o.x = f.x;
+                o.y = f.y;
+                o.sigma = std::max(f.sigma, 1e-6);
+                fitted[label] = cv::Point2d(f.x, f.y);
+            }
+            found[k] = o;
         }
-        found[k] = o;
-    }
 }
 
 void detect_grid(const cv::Mat &image, const cv::Mat &grey, const Target &t, const std::string &name,

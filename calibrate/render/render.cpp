@@ -81,6 +81,10 @@ FaceMap face_map(const Target &t, int f, const Camera &cam)
     return m;
 }
 
+// The sampling phases belong to the (static) scene, not to a frame: every frame of a capture
+// sees the same anti-aliased image; only jitter and noise (opt.seed) change.
+const uint64_t kSamplingSeed = 0x2545f4914f6cdd1dull;
+
 // A reproducible pseudo-random number in [0, 1) for pixel (a, b) (splitmix64 finalizer).
 double hash_unit(int a, int b, uint64_t seed)
 {
@@ -167,7 +171,7 @@ cv::Mat render_analog(const Target &t, const Camera &cam, const RenderOptions &o
             // N-rooks pattern (all S^2 samples at distinct x and distinct y, so an edge along
             // a pixel axis is resolved to 1/S^2 px) shifted by a per-pixel pseudo-random
             // phase, so that what aliasing remains is zero-mean noise, not a bias of a line.
-            double phx = hash_unit(r, c, o.seed), phy = hash_unit(c, r, o.seed ^ 0x5bd1e995u);
+            double phx = hash_unit(r, c, kSamplingSeed), phy = hash_unit(c, r, kSamplingSeed ^ 0x5bd1e995u);
             for (int sy = 0; sy < S; sy++)
                 for (int sx = 0; sx < S; sx++) {
                     double x = c - 0.5 + (sx + (sy + phx) / S) / S;

@@ -5,6 +5,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
 
@@ -375,6 +376,8 @@ Target parse_target_node(const cv::FileNode &root, const std::string &source)
 
 Target parse_target(const std::string &text, const std::string &source)
 {
+    if (cli::trim(text).empty())
+        throw InputError(source + ": empty file");
     if (text.find('\0') != std::string::npos)
         throw InputError(source + ": not a YAML text file (contains NUL bytes)");
     try {

@@ -163,7 +163,8 @@ static void yaml_errors_name_file_and_field(void **)
                  "'X'");
     expect_error("{{{{ not yaml", "bad.yaml");
     expect_error(std::string("kind\0grid", 9), "NUL");
-    expect_error("", "bad.yaml");
+    expect_error("", "empty file");
+    expect_error("kind: [1, 2\n", "bad.yaml");
 }
 
 int main(void)
