@@ -114,15 +114,23 @@ static std::vector<double> edge_positions(const cv::Mat &img, double level)
     return out;
 }
 
-static void line_jitter_shifts_rows_by_its_sigma(void **)
+// A 2 x 2 chessboard of 400 mm squares seen so that its edge X = 0 runs vertically near the
+// image centre.
+static Target edge_scene(Camera &c)
 {
     TargetParams p;
     p.rows = 2;
     p.cols = 2;
     p.spacing = 400;
-    Target t = make_target(TargetKind::chessboard, p);
-    Camera c = small_camera(0);
-    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0, {0, 1, 0}); // the edge X = 0 near the centre, vertical
+    c = small_camera(0);
+    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0, {0, 1, 0});
+    return make_target(TargetKind::chessboard, p);
+}
+
+static void line_jitter_shifts_rows_by_its_sigma(void **)
+{
+    Camera c;
+    Target t = edge_scene(c);
     RenderOptions o;
     o.supersample = 2;
     o.blur_sigma = 1.0;
@@ -142,13 +150,8 @@ static void line_jitter_shifts_rows_by_its_sigma(void **)
 
 static void grabber_lowpass_rings_at_edges(void **)
 {
-    TargetParams p;
-    p.rows = 2;
-    p.cols = 2;
-    p.spacing = 400;
-    Target t = make_target(TargetKind::chessboard, p);
-    Camera c = small_camera(0);
-    c.pose = pose_looking_at({1, 100, -900}, {1, 100, 0}, 0, {0, 1, 0});
+    Camera c;
+    Target t = edge_scene(c);
     RenderOptions o;
     o.supersample = 2;
     double lo, hi;
