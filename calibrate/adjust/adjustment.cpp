@@ -1,0 +1,621 @@
+#include "adjust/adjustment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "adjust/collinearity.h"
+
+namespace zc::adjust {
+
+namespace {
+
+using Mat10 = Eigen::Matrix<double, kIntrinsics, kIntrinsics>;
+using Mat6 = Eigen::Matrix<double, kExtrinsics, kExtrinsics>;
+using Mat10x6 = Eigen::Matrix<double, kIntrinsics, kExtrinsics>;
+using Mat6x10 = Eigen::Matrix<double, kExtrinsics, kIntrinsics>;
+using Vec6 = Eigen::Matrix<double, kExtrinsics, 1>;
+
+// Normal equations N d = b (b = -A'W v) in block form, and their Jacobi scaling.
+struct NormalSystem {
+    Mat10 U;
+    Intrinsics bi;
+    std::vector<Mat6> V;
+    std::vector<Mat10x6> W;
+    std::vector<Vec6> be;
+    Intrinsics si;           // scale: d = s .* d_scaled
+    std::vector<Vec6> se;
+    double cost = 0;
+};
+
+// The Schur complement of the scaled system at damping lambda.
+struct SchurSystem {
+    Mat10 S;
+    Intrinsics rhs;
+    std::vector<Mat6> Vinv;     // (V_j + lambda I)^-1
+    std::vector<Mat6x10> VinvWt; // V_j^-1 W_j'
+    std::vector<Vec6> Vinvb;     // V_j^-1 b_j
+};
+
+std::string where(const Problem &p, const ImagePoint &pt)
+{
+    std::string s = p.source.empty() ? std::string("observations") : p.source;
+    if (pt.line > 0)
+        s += ":" + std::to_string(pt.line);
+    return s;
+}
+
+struct EvalFailure {
+    const ImagePoint *point = nullptr;
+    size_t image = 0;
+    int status = ZC_OK;
+};
+
+// Cost (and, with `normal`, the normal equations) at `params`. Returns false on the first
+// point the model cannot evaluate (behind the camera, invalid intrinsics).
+bool evaluate(const Problem &problem, const Parameters &params,
+              NormalSystem *normal, double *cost, EvalFailure *failure)
+{
+    const size_t m = problem.images.size();
+    const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
+    if (normal) {
+        normal->U.setZero();
+        normal->bi.setZero();
+        normal->V.assign(m, Mat6::Zero());
+        normal->W.assign(m, Mat10x6::Zero());
+        normal->be.assign(m, Vec6::Zero());
+    }
+    double total = 0;
+    Eigen::Vector2d v;
+    Jacobian2x10 Ji;
+    Jacobian2x6 Je;
+    for (size_t j = 0; j < m; j++) {
+        PoseFrame frame;
+        int st = make_pose_frame(params.poses[j], &frame);
+        if (st != ZC_OK) {
+            *failure = {nullptr, j, st};
+            return false;
+        }
+        for (const ImagePoint &pt : problem.images[j].points) {
+            st = collinearity(in, frame, pt.X, pt.x, &v, normal ? &Ji : nullptr, normal ? &Je : nullptr);
+            if (st != ZC_OK) {
+                *failure = {&pt, j, st};
+                return false;
+            }
+            total += pt.weight * v.squaredNorm();
+            if (normal) {
+                const Jacobian2x10 wJi = pt.weight * Ji;
+                normal->U.noalias() += wJi.transpose() * Ji;
+                normal->W[j].noalias() += wJi.transpose() * Je;
+                normal->V[j].noalias() += pt.weight * Je.transpose() * Je;
+                normal->bi.noalias() -= wJi.transpose() * v;
+                normal->be[j].noalias() -= pt.weight * Je.transpose() * v;
+            }
+        }
+    }
+    if (!std::isfinite(total)) {
+        *failure = {nullptr, 0, ZC_ERR_INVAL};
+        return false;
+    }
+    *cost = total;
+    if (normal)
+        normal->cost = total;
+    return true;
+}
+
+// Removes fixed parameters (zero rows and columns) and scales to unit diagonal. Returns the
+// name of a free parameter whose column is all zero (nothing observes it), or "".
+std::string scale_system(const Problem &problem, const Options &options, NormalSystem *n)
+{
+    const auto &fx = options.fixed;
+    for (int k = 0; k < kIntrinsics; k++) {
+        if (!fx.intrinsics(k))
+            continue;
+        n->U.row(k).setZero();
+        n->U.col(k).setZero();
+        n->bi(k) = 0;
+        for (auto &W : n->W)
+            W.row(k).setZero();
+    }
+    for (size_t j = 0; j < n->V.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++) {
+            if (!fx.pose_fixed(j, k))
+                continue;
+            n->V[j].row(k).setZero();
+            n->V[j].col(k).setZero();
+            n->W[j].col(k).setZero();
+            n->be[j](k) = 0;
+        }
+    std::string unobserved;
+    auto scale_of = [&](double diag, bool fixed, ParamRef ref) {
+        if (fixed)
+            return 1.0;
+        if (!(diag > 0)) {
+            if (unobserved.empty())
+                unobserved = parameter_name(problem, ref);
+            return 1.0;
+        }
+        return 1.0 / std::sqrt(diag);
+    };
+    for (int k = 0; k < kIntrinsics; k++)
+        n->si(k) = scale_of(n->U(k, k), fx.intrinsics(k), {-1, k});
+    n->se.resize(n->V.size());
+    for (size_t j = 0; j < n->V.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            n->se[j](k) = scale_of(n->V[j](k, k), fx.pose_fixed(j, k), {int(j), k});
+    n->U = n->si.asDiagonal() * n->U * n->si.asDiagonal();
+    n->bi = n->si.cwiseProduct(n->bi);
+    for (int k = 0; k < kIntrinsics; k++)
+        if (fx.intrinsics(k))
+            n->U(k, k) = 1;
+    for (size_t j = 0; j < n->V.size(); j++) {
+        n->V[j] = n->se[j].asDiagonal() * n->V[j] * n->se[j].asDiagonal();
+        n->W[j] = n->si.asDiagonal() * n->W[j] * n->se[j].asDiagonal();
+        n->be[j] = n->se[j].cwiseProduct(n->be[j]);
+        for (int k = 0; k < kExtrinsics; k++)
+            if (fx.pose_fixed(j, k))
+                n->V[j](k, k) = 1;
+    }
+    return unobserved;
+}
+
+// Eigenvalues below `threshold` of the free part of a scaled block, with their eigenvectors
+// (zero at fixed parameters); the smallest eigenvalue in *smallest.
+template <int Dim>
+std::vector<Eigen::Matrix<double, Dim, 1>> null_directions(const Eigen::Matrix<double, Dim, Dim> &M,
+                                                           const Eigen::Matrix<bool, Dim, 1> &fixed,
+                                                           double threshold, double *smallest)
+{
+    std::vector<int> idx;
+    for (int k = 0; k < Dim; k++)
+        if (!fixed(k))
+            idx.push_back(k);
+    std::vector<Eigen::Matrix<double, Dim, 1>> out;
+    *smallest = 1;
+    if (idx.empty())
+        return out;
+    Eigen::MatrixXd sub(idx.size(), idx.size());
+    for (size_t a = 0; a < idx.size(); a++)
+        for (size_t b = 0; b < idx.size(); b++)
+            sub(a, b) = M(idx[a], idx[b]);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sub);
+    *smallest = es.eigenvalues()(0);
+    for (Eigen::Index e = 0; e < es.eigenvalues().size() && es.eigenvalues()(e) < threshold; e++) {
+        Eigen::Matrix<double, Dim, 1> v = Eigen::Matrix<double, Dim, 1>::Zero();
+        for (size_t a = 0; a < idx.size(); a++)
+            v(idx[a]) = es.eigenvectors()(a, e);
+        out.push_back(v);
+    }
+    return out;
+}
+
+using Direction = std::vector<std::pair<ParamRef, double>>;
+
+// Builds the message naming the parameters of the near-null directions (in each, the
+// components of at least a quarter of its largest); extrinsics of many images are collapsed.
+[[noreturn]] void refuse(const Problem &problem, const std::vector<Direction> &dirs, double eigenvalue)
+{
+    std::vector<ParamRef> named;
+    for (const auto &dir : dirs) {
+        double big = 0;
+        for (const auto &d : dir)
+            big = std::max(big, std::fabs(d.second));
+        for (const auto &d : dir) {
+            if (std::fabs(d.second) < 0.25 * big)
+                continue;
+            bool seen = false;
+            for (const auto &n : named)
+                seen = seen || (n.image == d.first.image && n.index == d.first.index);
+            if (!seen)
+                named.push_back(d.first);
+        }
+    }
+    std::sort(named.begin(), named.end(), [](ParamRef a, ParamRef b) {
+        return a.image != b.image ? a.image < b.image : a.index < b.index;
+    });
+    std::vector<std::string> names;
+    std::map<int, std::vector<int>> per_extrinsic;
+    std::string list;
+    for (const auto &n : named) {
+        names.push_back(parameter_name(problem, n));
+        if (n.image >= 0)
+            per_extrinsic[n.index].push_back(n.image);
+        else
+            list += (list.empty() ? "" : ", ") + names.back();
+    }
+    for (const auto &e : per_extrinsic) {
+        if (e.second.size() > 3) {
+            list += (list.empty() ? "" : ", ") + std::string(extrinsic_name(e.first)) + " (of " +
+                    std::to_string(e.second.size()) + " images)";
+            continue;
+        }
+        for (int img : e.second)
+            list += (list.empty() ? "" : ", ") + parameter_name(problem, {img, e.first});
+    }
+    std::ostringstream msg;
+    msg << (problem.source.empty() ? std::string("observations") : problem.source)
+        << ": the geometry does not determine these parameters separately: " << list
+        << " (normal matrix near-singular: smallest normalised eigenvalue " << eigenvalue
+        << "); fix some of them (--fix) or add observations with a different geometry";
+    throw SingularError(msg.str(), names);
+}
+
+SchurSystem schur(const NormalSystem &n, const Options &options, double lambda)
+{
+    SchurSystem s;
+    const size_t m = n.V.size();
+    s.S = n.U;
+    s.rhs = n.bi;
+    for (int k = 0; k < kIntrinsics; k++)
+        if (!options.fixed.intrinsics(k))
+            s.S(k, k) += lambda;
+    s.Vinv.resize(m);
+    s.VinvWt.resize(m);
+    s.Vinvb.resize(m);
+    for (size_t j = 0; j < m; j++) {
+        Mat6 V = n.V[j];
+        for (int k = 0; k < kExtrinsics; k++)
+            if (!options.fixed.pose_fixed(j, k))
+                V(k, k) += lambda;
+        Eigen::LDLT<Mat6> ldlt(V);
+        s.Vinv[j] = ldlt.solve(Mat6::Identity());
+        s.VinvWt[j] = s.Vinv[j] * n.W[j].transpose();
+        s.Vinvb[j] = s.Vinv[j] * n.be[j];
+        s.S.noalias() -= n.W[j] * s.VinvWt[j];
+        s.rhs.noalias() -= n.W[j] * s.Vinvb[j];
+    }
+    return s;
+}
+
+// Refuses (SingularError) when a free parameter is unobserved or a scaled block is
+// near-singular; otherwise returns the undamped Schur system.
+SchurSystem checked_schur(const Problem &problem, const Options &options, const NormalSystem &n,
+                          const std::string &unobserved)
+{
+    if (!unobserved.empty())
+        throw SingularError((problem.source.empty() ? std::string("observations") : problem.source) +
+                                ": no observation depends on " + unobserved +
+                                " at these values; fix it (--fix)",
+                            {unobserved});
+    const size_t m = n.V.size();
+    static const Eigen::Matrix<bool, kExtrinsics, 1> kAllFree = Eigen::Matrix<bool, kExtrinsics, 1>::Constant(false);
+    for (size_t j = 0; j < m; j++) {
+        const auto &mask = j < options.fixed.poses.size() ? options.fixed.poses[j] : kAllFree;
+        double ev;
+        auto null = null_directions<kExtrinsics>(n.V[j], mask, options.singular_threshold, &ev);
+        if (!null.empty()) {
+            std::vector<Direction> dirs;
+            for (const auto &v : null) {
+                dirs.emplace_back();
+                for (int k = 0; k < kExtrinsics; k++)
+                    dirs.back().push_back({{int(j), k}, v(k)});
+            }
+            refuse(problem, dirs, ev);
+        }
+    }
+    SchurSystem s = schur(n, options, 0);
+    double ev;
+    auto null = null_directions<kIntrinsics>(s.S, options.fixed.intrinsics, options.singular_threshold, &ev);
+    if (!null.empty()) {
+        // Null directions of the full system: intrinsic part v, pose parts -V^-1 W' v.
+        std::vector<Direction> dirs;
+        for (const auto &v : null) {
+            dirs.emplace_back();
+            for (int k = 0; k < kIntrinsics; k++)
+                dirs.back().push_back({{-1, k}, v(k)});
+            for (size_t j = 0; j < m; j++) {
+                Vec6 e = -s.VinvWt[j] * v;
+                for (int k = 0; k < kExtrinsics; k++)
+                    dirs.back().push_back({{int(j), k}, e(k)});
+            }
+        }
+        refuse(problem, dirs, ev);
+    }
+    return s;
+}
+
+struct Step {
+    Intrinsics di;
+    std::vector<Vec6> de;
+    double max_scaled = 0;
+};
+
+Step solve(const NormalSystem &n, const SchurSystem &s)
+{
+    Step st;
+    Intrinsics d = s.S.ldlt().solve(s.rhs);
+    st.max_scaled = d.cwiseAbs().maxCoeff();
+    st.di = n.si.cwiseProduct(d);
+    st.de.resize(n.V.size());
+    for (size_t j = 0; j < n.V.size(); j++) {
+        Vec6 e = s.Vinvb[j] - s.VinvWt[j] * d;
+        st.max_scaled = std::max(st.max_scaled, e.cwiseAbs().maxCoeff());
+        st.de[j] = n.se[j].cwiseProduct(e);
+    }
+    return st;
+}
+
+Parameters apply(const Parameters &p, const Step &st)
+{
+    Parameters q = p;
+    q.intrinsics += st.di;
+    for (size_t j = 0; j < q.poses.size(); j++)
+        q.poses[j] += st.de[j];
+    return q;
+}
+
+NormalSystem build_normal(const Problem &problem, const Parameters &params)
+{
+    NormalSystem n;
+    double cost;
+    EvalFailure f;
+    if (!evaluate(problem, params, &n, &cost, &f)) {
+        std::string what = f.status == ZC_ERR_BEHIND ? "is behind the camera" : "cannot be projected";
+        if (f.point)
+            throw InputError(where(problem, *f.point) + ": point '" + f.point->point + "' of image '" +
+                             problem.images[f.image].name + "' " + what +
+                             " at the current parameter values (" + zc_status_str(f.status) + ")");
+        throw InputError((problem.source.empty() ? std::string("observations") : problem.source) +
+                         ": the model cannot be evaluated at the current parameter values (" +
+                         zc_status_str(f.status) + ")");
+    }
+    return n;
+}
+
+void compute_statistics(const Problem &problem, const Options &options, Result *res)
+{
+    const size_t m = problem.images.size();
+    NormalSystem n = build_normal(problem, res->parameters);
+    std::string unobserved = scale_system(problem, options, &n);
+    SchurSystem s = checked_schur(problem, options, n, unobserved);
+    Statistics &st = res->statistics;
+
+    // Free parameters and the counts of section 3.4.
+    st.free.clear();
+    for (int k = 0; k < kIntrinsics; k++)
+        if (!options.fixed.intrinsics(k))
+            st.free.push_back({-1, k});
+    for (size_t j = 0; j < m; j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            if (!options.fixed.pose_fixed(j, k))
+                st.free.push_back({int(j), k});
+    int points = 0;
+    for (const auto &im : problem.images)
+        points += int(im.points.size());
+    st.equations = 2 * points;
+    st.unknowns = int(st.free.size());
+    st.redundancy = st.equations - st.unknowns;
+    st.relative_redundancy = double(st.redundancy) / st.equations;
+    st.sigma0 = std::sqrt(res->cost / st.redundancy);
+
+    // Cofactor blocks of the scaled system, then unscaled: C = D Cs D.
+    Mat10 Sinv = s.S.ldlt().solve(Mat10::Identity());
+    for (int k = 0; k < kIntrinsics; k++)
+        if (options.fixed.intrinsics(k)) {
+            Sinv.row(k).setZero();
+            Sinv.col(k).setZero();
+        }
+    for (size_t j = 0; j < m; j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            if (options.fixed.pose_fixed(j, k))
+                s.Vinv[j](k, k) = 0;
+    // C = D Cs D blockwise: Cs_ii = S^-1, Cs_ij = -S^-1 W_j V_j^-1, Cs_jj = V_j^-1 + V_j^-1 W_j' S^-1 W_j V_j^-1.
+    st.cofactor_intrinsics = n.si.asDiagonal() * Sinv * n.si.asDiagonal();
+    st.cofactor_intrinsics_pose.resize(m);
+    st.cofactor_pose.resize(m);
+    for (size_t j = 0; j < m; j++) {
+        st.cofactor_intrinsics_pose[j] = n.si.asDiagonal() * (-Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
+        st.cofactor_pose[j] =
+            n.se[j].asDiagonal() * (s.Vinv[j] + s.VinvWt[j] * Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
+    }
+    auto diag_of = [&](ParamRef r) {
+        return r.image < 0 ? st.cofactor_intrinsics(r.index, r.index) : st.cofactor_pose[r.image](r.index, r.index);
+    };
+    const int u = st.unknowns;
+    st.cofactor.resize(0, 0);
+    st.correlation.resize(0, 0);
+    if (options.full_covariance) {
+        // Dense over the free parameters, pose-pose blocks of different images included.
+        auto block = [&](ParamRef a, ParamRef b) -> double {
+            if (a.image < 0 && b.image < 0)
+                return st.cofactor_intrinsics(a.index, b.index);
+            if (a.image < 0)
+                return st.cofactor_intrinsics_pose[b.image](a.index, b.index);
+            if (b.image < 0)
+                return st.cofactor_intrinsics_pose[a.image](b.index, a.index);
+            if (a.image == b.image)
+                return st.cofactor_pose[a.image](a.index, b.index);
+            const Eigen::Matrix<double, 1, kIntrinsics> ra = s.VinvWt[a.image].row(a.index);
+            const Eigen::Matrix<double, kIntrinsics, 1> cb = s.VinvWt[b.image].row(b.index).transpose();
+            return n.se[a.image](a.index) * (ra * Sinv * cb)(0, 0) * n.se[b.image](b.index);
+        };
+        st.cofactor.resize(u, u);
+        for (int a = 0; a < u; a++)
+            for (int b = a; b < u; b++)
+                st.cofactor(a, b) = st.cofactor(b, a) = block(st.free[a], st.free[b]);
+        st.correlation.resize(u, u);
+        for (int a = 0; a < u; a++)
+            for (int b = 0; b < u; b++)
+                st.correlation(a, b) = st.cofactor(a, b) / std::sqrt(st.cofactor(a, a) * st.cofactor(b, b));
+    }
+    st.sigma_intrinsics.setZero();
+    st.sigma_poses.assign(m, Pose::Zero());
+    for (int a = 0; a < u; a++) {
+        double sg = st.sigma0 * std::sqrt(std::max(0.0, diag_of(st.free[a])));
+        if (st.free[a].image < 0)
+            st.sigma_intrinsics(st.free[a].index) = sg;
+        else
+            st.sigma_poses[st.free[a].image](st.free[a].index) = sg;
+    }
+
+    // Per observation: residual, redundancy number, w-test; per image and overall rms.
+    const zc_intrinsics in = to_zc(res->parameters.intrinsics, problem.r0);
+    st.points.assign(m, {});
+    st.rms_image.assign(m, 0);
+    double sum_all = 0;
+    for (size_t j = 0; j < m; j++) {
+        PoseFrame frame;
+        make_pose_frame(res->parameters.poses[j], &frame);
+        Eigen::Matrix<double, 16, 16> Csub;
+        Csub.topLeftCorner<10, 10>() = st.cofactor_intrinsics;
+        Csub.topRightCorner<10, 6>() = st.cofactor_intrinsics_pose[j];
+        Csub.bottomLeftCorner<6, 10>() = st.cofactor_intrinsics_pose[j].transpose();
+        Csub.bottomRightCorner<6, 6>() = st.cofactor_pose[j];
+        double sum = 0;
+        for (const ImagePoint &pt : problem.images[j].points) {
+            Eigen::Vector2d v;
+            Eigen::Matrix<double, 2, 16> A;
+            Jacobian2x10 Ji;
+            Jacobian2x6 Je;
+            collinearity(in, frame, pt.X, pt.x, &v, &Ji, &Je);
+            A << Ji, Je;
+            PointStatistics ps;
+            ps.residual = v;
+            for (int c = 0; c < 2; c++) {
+                double h = pt.weight * A.row(c) * Csub * A.row(c).transpose();
+                double r = std::min(1.0, std::max(0.0, 1 - h));
+                ps.redundancy(c) = r;
+                ps.w_test(c) = r > 1e-12 && st.sigma0 > 0 ? v(c) * std::sqrt(pt.weight) / (st.sigma0 * std::sqrt(r)) : 0;
+            }
+            sum += v.squaredNorm();
+            st.points[j].push_back(ps);
+        }
+        st.rms_image[j] = problem.images[j].points.empty() ? 0 : std::sqrt(sum / problem.images[j].points.size());
+        sum_all += sum;
+    }
+    st.rms = std::sqrt(sum_all / points);
+}
+
+} // namespace
+
+std::string parameter_name(const Problem &problem, ParamRef ref)
+{
+    if (ref.image < 0)
+        return intrinsic_name(ref.index);
+    const std::string img = size_t(ref.image) < problem.images.size() ? problem.images[ref.image].name
+                                                                       : std::to_string(ref.image);
+    return std::string(extrinsic_name(ref.index)) + "[" + img + "]";
+}
+
+void validate(const Problem &problem, const Options &options)
+{
+    const std::string src = problem.source.empty() ? std::string("observations") : problem.source;
+    if (problem.images.empty())
+        throw InputError(src + ": no observations");
+    if (!(problem.r0 > 0) || !std::isfinite(problem.r0))
+        throw InputError(src + ": r0 must be a positive number of pixels");
+    std::map<std::string, const ImagePoint *> world;
+    int points = 0;
+    for (const Image &im : problem.images) {
+        if (im.points.size() < 3)
+            throw InputError(src + ": image '" + im.name + "' has " + std::to_string(im.points.size()) +
+                             " points; a pose needs at least 3");
+        for (const ImagePoint &pt : im.points) {
+            if (!pt.X.allFinite() || !pt.x.allFinite())
+                throw InputError(where(problem, pt) + ": point '" + pt.point + "' has a non-finite coordinate");
+            if (!(pt.weight > 0) || !std::isfinite(pt.weight))
+                throw InputError(where(problem, pt) + ": point '" + pt.point +
+                                 "' has a weight that is not a positive finite number (sigma must be > 0)");
+            auto it = world.find(pt.point);
+            if (it == world.end()) {
+                world[pt.point] = &pt;
+            } else if ((it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
+                std::ostringstream m;
+                m.precision(10);
+                m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = " << pt.X.transpose()
+                  << " but " << where(problem, *it->second) << " gave " << it->second->X.transpose()
+                  << " for the same point id";
+                throw InputError(m.str());
+            }
+            points++;
+        }
+    }
+    int free = 0;
+    for (int k = 0; k < kIntrinsics; k++)
+        free += !options.fixed.intrinsics(k);
+    for (size_t j = 0; j < problem.images.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            free += !options.fixed.pose_fixed(j, k);
+    if (2 * points <= free)
+        throw InputError(src + ": " + std::to_string(points) + " observed points give " +
+                         std::to_string(2 * points) + " equations for " + std::to_string(free) +
+                         " free unknowns; need more equations than unknowns");
+}
+
+namespace {
+
+Result gauss_newton(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    Result res;
+    res.parameters = initial;
+    NormalSystem n = build_normal(problem, res.parameters);
+    double lambda = 0;
+    for (res.iterations = 0; res.iterations < options.max_iterations;) {
+        std::string unobserved = scale_system(problem, options, &n);
+        (void)checked_schur(problem, options, n, unobserved);
+        res.iterations++;
+        bool accepted = false;
+        double trial = lambda;
+        Step step;
+        Parameters next;
+        for (;;) {
+            step = solve(n, schur(n, options, trial));
+            next = apply(res.parameters, step);
+            double cost = std::numeric_limits<double>::infinity();
+            EvalFailure f;
+            if (!evaluate(problem, next, nullptr, &cost, &f))
+                cost = std::numeric_limits<double>::infinity();
+            if (cost < n.cost) {
+                accepted = true;
+                lambda = trial < 1e-7 ? 0 : trial / 10;
+                break;
+            }
+            trial = trial == 0 ? 1e-4 : trial * 10;
+            if (trial > 1e10)
+                break;
+        }
+        if (!accepted) {
+            // No step reduces the cost any more: the minimum within floating-point precision.
+            res.converged = true;
+            break;
+        }
+        res.parameters = next;
+        n = build_normal(problem, res.parameters);
+        if (step.max_scaled < options.step_tolerance) {
+            res.converged = true;
+            break;
+        }
+    }
+    res.cost = n.cost;
+    if (options.statistics)
+        compute_statistics(problem, options, &res);
+    return res;
+}
+
+} // namespace
+
+Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    validate(problem, options);
+    if (initial.poses.size() != problem.images.size())
+        throw std::invalid_argument("adjust: one initial pose per image is required");
+    if (!initial.intrinsics.allFinite())
+        throw InputError("adjust: non-finite initial intrinsics");
+    // p3 scales the decentring terms (eq. 6): at p1 = p2 = 0 nothing depends on it. When it is
+    // free and starts there, a first pass holds it until p1, p2 have values, then frees it.
+    const auto &fx = options.fixed.intrinsics;
+    if (!fx(P3) && initial.intrinsics(P1) == 0 && initial.intrinsics(P2) == 0 && !(fx(P1) && fx(P2))) {
+        Options first = options;
+        first.fixed.intrinsics(P3) = true;
+        first.statistics = false;
+        Result r1 = gauss_newton(problem, initial, first);
+        Result r2 = gauss_newton(problem, r1.parameters, options);
+        r2.iterations += r1.iterations;
+        return r2;
+    }
+    return gauss_newton(problem, initial, options);
+}
+
+} // namespace zc::adjust
