@@ -9,6 +9,9 @@
 
 #include <opencv2/core.hpp>
 
+#include "adjust/adjustment.h"
+#include "adjust/from_observations.h"
+#include "adjust/initial.h"
 #include "detect/detect.h"
 #include "cm.h" // last: cmocka defines fail(), which clashes with <ios>
 
@@ -77,10 +80,53 @@ static void real_circle_grid_matches_opencv_detections(void **)
     assert_true(worst_corr < 0.5 && worst_corr > 1e-3);
 }
 
+// Detect + calibrate with OpenCV's restrictions there (principal point fixed at OpenCV's
+// (320, 256), i.e. o-xy (320, 255); no tangential terms): OpenCV reached RMS 0.0937 px and
+// fx = fy = 522.78 px (fx = fy imposed). Our model differs (distortion of the observed
+// point, a1..a3 with r0 = 200; fx, fy free, fx = fy is not an option of the adjustment), so
+// the bounds are: RMS within 0.01 px of OpenCV's (measured 0.0902), fx and fy within 0.5 %
+// of 522.78 (measured 523.0 and 523.7, sigma 1.2 px).
+static void real_circle_grid_calibrates_like_opencv(void **)
+{
+    std::string dir = data_dir();
+    if (dir.empty()) {
+        std::printf("SKIP: $ZC_SHARED_DIR/data/real/acircles-640x512 not present\n");
+        skip();
+    }
+    TargetParams p;
+    p.rows = 11;
+    p.cols = 4;
+    p.spacing = 20;
+    Target t = make_target(TargetKind::acircles, p);
+    std::vector<Observation> obs;
+    for (int i = 1; i <= 25; i++) {
+        char name[64];
+        std::snprintf(name, sizeof name, "/left%02d.jpg", i);
+        Detection d = detect_target(read_image(dir + name), t, name);
+        obs.insert(obs.end(), d.points.begin(), d.points.end());
+    }
+    adjust::Problem problem = adjust::problem_from_observations(obs, "real", 200);
+    adjust::Options opt;
+    for (int k : {adjust::X0, adjust::Y0, adjust::P1, adjust::P2, adjust::P3})
+        opt.fixed.intrinsics(k) = true;
+    adjust::Parameters init = adjust::initial_values(problem, adjust::ImageSize{640, 512});
+    init.intrinsics(adjust::X0) = 320;
+    init.intrinsics(adjust::Y0) = 255;
+    adjust::Result r = adjust::adjust(problem, init, opt);
+    double fx = r.parameters.intrinsics(adjust::FX), fy = r.parameters.intrinsics(adjust::FY);
+    std::printf("real acircles calibration: rms %.4f px (OpenCV 0.0937), fx %.2f +- %.2f, fy %.2f +- %.2f (OpenCV 522.78)\n",
+                r.statistics.rms, fx, r.statistics.sigma_intrinsics(adjust::FX), fy,
+                r.statistics.sigma_intrinsics(adjust::FY));
+    assert_true(r.converged);
+    assert_true(std::fabs(r.statistics.rms - 0.0937) < 0.01);
+    assert_true(std::fabs(fx / 522.78 - 1) < 0.005 && std::fabs(fy / 522.78 - 1) < 0.005);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(real_circle_grid_matches_opencv_detections),
+        cmocka_unit_test(real_circle_grid_calibrates_like_opencv),
     };
     return cmocka_run_group_tests_name("calibrate/detect_real", tests, NULL, NULL);
 }
