@@ -278,17 +278,46 @@ void detect_cube(const cv::Mat &image, const cv::Mat &grey, const Target &t, con
     const int nmax = static_cast<int>(std::floor(t.params.size / t.params.spacing + 1e-9));
     // faces XY (u=X, v=Y), YZ (u=Y, v=Z), ZX (u=Z, v=X)
     const int seeds[3][2] = {{EX, EY}, {EY, EZ}, {EZ, EX}};
+    // World axis (0 X, 1 Y, 2 Z) of each face's u and v.
+    const int axis_u[3] = {0, 1, 2}, axis_v[3] = {1, 2, 0};
+    FaceLabels labels[3];
     for (int f = 0; f < 3; f++) {
-        FaceLabels labels;
-        labels.assign[J] = {0, 0};
-        labels.assign[seeds[f][0]] = {1, 0};
-        labels.assign[seeds[f][1]] = {0, 1};
-        propagate_labels(g, labels, nmax, nmax);
-        if (labels.conflict || !labels_consistent(g, labels)) {
+        labels[f].assign[J] = {0, 0};
+        labels[f].assign[seeds[f][0]] = {1, 0};
+        labels[f].assign[seeds[f][1]] = {0, 1};
+    }
+    // Walk each face; then hand the crossings on the cube's edges over to the faces that
+    // share them (a face seen at a grazing angle may be reached only from its edges), and
+    // walk again. A crossing with world index i (i[normal] = 0 on face f) is (i[u_f], i[v_f]).
+    for (int round = 0; round < 3; round++) {
+        for (int f = 0; f < 3; f++)
+            propagate_labels(g, labels[f], nmax, nmax);
+        for (int f = 0; f < 3; f++)
+            for (int h = 0; h < 3; h++) {
+                if (h == f)
+                    continue;
+                const int normal_f = 3 - axis_u[f] - axis_v[f];
+                for (const auto &[c, l] : std::map<int, cv::Point>(labels[h].assign)) {
+                    int idx[3] = {0, 0, 0};
+                    idx[axis_u[h]] = l.x;
+                    idx[axis_v[h]] = l.y;
+                    if (idx[normal_f] != 0)
+                        continue;
+                    cv::Point lf(idx[axis_u[f]], idx[axis_v[f]]);
+                    auto it = labels[f].assign.find(c);
+                    if (it == labels[f].assign.end())
+                        labels[f].assign[c] = lf;
+                    else if (it->second != lf)
+                        labels[f].conflict = true;
+                }
+            }
+    }
+    for (int f = 0; f < 3; f++) {
+        if (labels[f].conflict || !labels_consistent(g, labels[f])) {
             det.rejected_why.push_back("face " + t.faces[f].name + ": inconsistent identification, dropped");
             continue;
         }
-        fit_face(image, t, f, g, labels, name, opt, found, det);
+        fit_face(image, t, f, g, labels[f], name, opt, found, det);
     }
 }
 

@@ -11,7 +11,9 @@
 //   cube: from the central point where the three branches (the cube's edges) meet: a
 //         crossing shared by exactly three cells that pairwise share a second crossing. The
 //         edge pointing most upward in the image is Z, then X and Y follow counter-clockwise
-//         (camera in the positive octant, roll within +-60 degrees).
+//         (camera in the positive octant, roll within +-60 degrees). The crossings on the
+//         cube's edges are handed over between the two faces that share them, so a face
+//         seen at a grazing angle is also reached from its edges.
 // Every control point so identified is fitted with Peuchot's cross model (crossfit.h) and
 // kept only when the fit succeeds near the crossing; an inconsistent walk (a crossing reached
 // with two different indices, or an index outside the target) drops the whole face rather
