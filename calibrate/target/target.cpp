@@ -1,7 +1,10 @@
 #include "target/target.h"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
+#include <sstream>
 
 #include <opencv2/core.hpp>
 
@@ -278,98 +281,124 @@ void write_target(const std::string &path, const Target &t)
 
 namespace {
 
-double read_number(const cv::FileNode &node, const std::string &source, const std::string &field)
-{
-    if (!node.isReal() && !node.isInt())
-        throw InputError(source + ": field '" + field + "' must be a number");
-    double v = static_cast<double>(node);
-    if (!std::isfinite(v))
-        throw InputError(source + ": field '" + field + "' is not finite");
-    return v;
-}
+// TARGET.yaml is read by zoomcal's own parser of the subset format_target writes (OpenCV's
+// FileStorage YAML reader loops forever on some malformed inputs, found by fuzzing):
+//   optional "%YAML:1.0" and "---" lines, "#" comments, blank lines;
+//   top-level "key: value" lines (no indentation);
+//   "points:" then one indented "- { id: "ID", X: x, Y: y, Z: z }" line per point
+//   (OpenCV writes "id:"ID"" without blanks; both are accepted), or "points: []".
+struct Field {
+    std::string value;
+    int line = 0;
+};
+struct PointLine {
+    std::map<std::string, Field> values;
+    int line = 0;
+};
 
-double optional_number(const cv::FileNode &root, const char *key, const std::string &source)
+std::string unquote(const std::string &v)
 {
-    cv::FileNode n = root[key];
-    if (n.empty() || n.isNone())
-        return 0;
-    double v = read_number(n, source, key);
-    if (v <= 0)
-        throw InputError(source + ": field '" + std::string(key) + "' must be > 0");
-    return v;
-}
-
-int read_count(const cv::FileNode &root, const char *key, const std::string &source)
-{
-    cv::FileNode n = root[key];
-    if (n.empty() || n.isNone())
-        throw InputError(source + ": missing field '" + std::string(key) + "'");
-    if (!n.isInt())
-        throw InputError(source + ": field '" + std::string(key) + "' must be an integer");
-    return static_cast<int>(n);
-}
-
-Target parse_target_node(const cv::FileNode &root, const std::string &source)
-{
-    if (!root.isMap())
-        throw InputError(source + ": not a YAML mapping");
-    cv::FileNode kn = root["kind"];
-    if (kn.empty() || !kn.isString())
-        throw InputError(source + ": missing or non-text field 'kind'");
-    TargetKind kind;
-    try {
-        kind = kind_from_name(static_cast<std::string>(kn));
-    } catch (const UsageError &e) {
-        throw InputError(source + ": field 'kind': " + e.what());
-    }
-    TargetParams p;
-    if (kind != TargetKind::cube) {
-        p.rows = read_count(root, "rows", source);
-        p.cols = read_count(root, "cols", source);
-    }
-    cv::FileNode sn = root["spacing_mm"];
-    if (sn.empty())
-        throw InputError(source + ": missing field 'spacing_mm'");
-    p.spacing = optional_number(root, "spacing_mm", source);
-    p.line_width = optional_number(root, "line_width_mm", source);
-    p.feature = optional_number(root, kind == TargetKind::grid ? "dot_radius_mm" : "circle_radius_mm", source);
-    p.size = optional_number(root, "size_mm", source);
-    Target t;
-    try {
-        t = make_target(kind, p);
-    } catch (const UsageError &e) {
-        throw InputError(source + ": " + e.what());
-    }
-    cv::FileNode pts = root["points"];
-    if (pts.empty() || pts.isNone())
-        return t;
-    if (!pts.isSeq())
-        throw InputError(source + ": field 'points' must be a sequence");
-    std::set<std::string> seen;
-    int index = 0;
-    for (cv::FileNodeIterator it = pts.begin(); it != pts.end(); ++it, ++index) {
-        cv::FileNode pn = *it;
-        std::string where = source + ": points[" + std::to_string(index) + "]";
-        if (!pn.isMap())
-            throw InputError(where + ": must be a mapping {id, X, Y, Z}");
-        cv::FileNode idn = pn["id"];
-        if (idn.empty() || !idn.isString())
-            throw InputError(where + ": missing or non-text 'id'");
-        std::string id = static_cast<std::string>(idn);
-        int k = t.find(id);
-        if (k < 0)
-            throw InputError(where + ": a " + std::string(kind_name(kind)) + " of this size has no point '" + id + "'");
-        if (!seen.insert(id).second)
-            throw InputError(where + ": point '" + id + "' listed twice");
-        const char *axes[3] = {"X", "Y", "Z"};
-        for (int a = 0; a < 3; a++) {
-            cv::FileNode v = pn[axes[a]];
-            if (v.empty())
-                throw InputError(where + ": missing '" + axes[a] + "'");
-            t.points[k].X[a] = read_number(v, where, axes[a]);
-        }
-    }
+    std::string t = cli::trim(v);
+    if (t.size() >= 2 && ((t.front() == '"' && t.back() == '"') || (t.front() == '\'' && t.back() == '\'')))
+        return t.substr(1, t.size() - 2);
     return t;
+}
+
+void split_key_value(const std::string &text, std::string &key, std::string &value)
+{
+    size_t c = text.find(':');
+    if (c == std::string::npos) {
+        key = cli::trim(text);
+        value.clear();
+        return;
+    }
+    key = cli::trim(text.substr(0, c));
+    value = cli::trim(text.substr(c + 1));
+}
+
+void parse_lines(const std::string &text, const std::string &source, std::map<std::string, Field> &top,
+                 std::vector<PointLine> &points)
+{
+    std::istringstream in(text);
+    std::string raw;
+    int lineno = 0;
+    bool in_points = false;
+    while (std::getline(in, raw)) {
+        lineno++;
+        const std::string where = source + ":" + std::to_string(lineno);
+        std::string line = cli::trim(raw);
+        if (line.empty() || line[0] == '#' || (lineno <= 2 && (line.rfind("%YAML", 0) == 0 || line == "---")))
+            continue;
+        bool indented = raw[0] == ' ' || raw[0] == '\t';
+        if (indented && in_points) {
+            if (line.size() < 2 || line[0] != '-')
+                throw InputError(where + ": expected a point '- { id: ..., X: ..., Y: ..., Z: ... }'");
+            std::string body = cli::trim(line.substr(1));
+            if (body.size() < 2 || body.front() != '{' || body.back() != '}')
+                throw InputError(where + ": a point must be written { id: ..., X: ..., Y: ..., Z: ... }");
+            PointLine pl;
+            pl.line = lineno;
+            for (const std::string &item : cli::split(body.substr(1, body.size() - 2), ',')) {
+                std::string k, v;
+                split_key_value(item, k, v);
+                if (k.empty() && v.empty())
+                    continue;
+                if (k != "id" && k != "X" && k != "Y" && k != "Z")
+                    throw InputError(where + ": unknown point field '" + k + "' (id, X, Y, Z)");
+                if (pl.values.count(k))
+                    throw InputError(where + ": point field '" + k + "' given twice");
+                pl.values[k] = Field{unquote(v), lineno};
+            }
+            points.push_back(pl);
+            continue;
+        }
+        if (indented)
+            throw InputError(where + ": unexpected indented line");
+        std::string k, v;
+        split_key_value(line, k, v);
+        if (line.find(':') == std::string::npos)
+            throw InputError(where + ": expected 'key: value'");
+        static const char *const known[] = {"kind", "rows", "cols", "spacing_mm", "line_width_mm", "dot_radius_mm",
+                                            "circle_radius_mm", "size_mm", "points"};
+        if (std::find(std::begin(known), std::end(known), k) == std::end(known))
+            throw InputError(where + ": unknown field '" + k + "'");
+        if (top.count(k))
+            throw InputError(where + ": field '" + k + "' given twice");
+        in_points = k == "points";
+        if (in_points && !v.empty() && v != "[]")
+            throw InputError(where + ": 'points' must be followed by one '- { ... }' line per point");
+        top[k] = Field{unquote(v), lineno};
+    }
+}
+
+double number_field(const Field &f, const std::string &source, const std::string &name)
+{
+    auto v = cli::parse_real(f.value);
+    if (!v)
+        throw InputError(source + ":" + std::to_string(f.line) + ": field '" + name + "' must be a finite number");
+    return *v;
+}
+
+double optional_length(const std::map<std::string, Field> &top, const char *key, const std::string &source)
+{
+    auto it = top.find(key);
+    if (it == top.end())
+        return 0;
+    double v = number_field(it->second, source, key);
+    if (v <= 0)
+        throw InputError(source + ":" + std::to_string(it->second.line) + ": field '" + key + "' must be > 0");
+    return v;
+}
+
+int count_field(const std::map<std::string, Field> &top, const char *key, const std::string &source)
+{
+    auto it = top.find(key);
+    if (it == top.end())
+        throw InputError(source + ": missing field '" + std::string(key) + "'");
+    auto v = cli::parse_integer(it->second.value);
+    if (!v || *v < -1000000 || *v > 1000000)
+        throw InputError(source + ":" + std::to_string(it->second.line) + ": field '" + key + "' must be an integer");
+    return static_cast<int>(*v);
 }
 
 } // namespace
@@ -380,14 +409,56 @@ Target parse_target(const std::string &text, const std::string &source)
         throw InputError(source + ": empty file");
     if (text.find('\0') != std::string::npos)
         throw InputError(source + ": not a YAML text file (contains NUL bytes)");
+    std::map<std::string, Field> top;
+    std::vector<PointLine> pts;
+    parse_lines(text, source, top, pts);
+    auto kn = top.find("kind");
+    if (kn == top.end() || kn->second.value.empty())
+        throw InputError(source + ": missing field 'kind'");
+    TargetKind kind;
     try {
-        cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-        if (!fs.isOpened())
-            throw InputError(source + ": not a YAML file");
-        return parse_target_node(fs.root(), source);
-    } catch (const cv::Exception &e) {
-        throw InputError(source + ": YAML error: " + e.err);
+        kind = kind_from_name(kn->second.value);
+    } catch (const UsageError &e) {
+        throw InputError(source + ":" + std::to_string(kn->second.line) + ": field 'kind': " + e.what());
     }
+    TargetParams p;
+    if (kind != TargetKind::cube) {
+        p.rows = count_field(top, "rows", source);
+        p.cols = count_field(top, "cols", source);
+    }
+    if (!top.count("spacing_mm"))
+        throw InputError(source + ": missing field 'spacing_mm'");
+    p.spacing = optional_length(top, "spacing_mm", source);
+    p.line_width = optional_length(top, "line_width_mm", source);
+    p.feature = optional_length(top, kind == TargetKind::grid ? "dot_radius_mm" : "circle_radius_mm", source);
+    p.size = optional_length(top, "size_mm", source);
+    Target t;
+    try {
+        t = make_target(kind, p);
+    } catch (const UsageError &e) {
+        throw InputError(source + ": " + e.what());
+    }
+    std::set<std::string> seen;
+    for (const PointLine &pl : pts) {
+        std::string where = source + ":" + std::to_string(pl.line);
+        auto idn = pl.values.find("id");
+        if (idn == pl.values.end() || idn->second.value.empty())
+            throw InputError(where + ": point without 'id'");
+        const std::string &id = idn->second.value;
+        int k = t.find(id);
+        if (k < 0)
+            throw InputError(where + ": a " + std::string(kind_name(kind)) + " of this size has no point '" + id + "'");
+        if (!seen.insert(id).second)
+            throw InputError(where + ": point '" + id + "' listed twice");
+        const char *axes[3] = {"X", "Y", "Z"};
+        for (int a = 0; a < 3; a++) {
+            auto v = pl.values.find(axes[a]);
+            if (v == pl.values.end())
+                throw InputError(where + ": point '" + id + "' has no '" + axes[a] + "'");
+            t.points[k].X[a] = number_field(v->second, where, axes[a]);
+        }
+    }
+    return t;
 }
 
 Target read_target(const std::string &path) { return parse_target(read_text_file(path), path); }

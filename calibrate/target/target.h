@@ -91,12 +91,15 @@ Target make_target(TargetKind kind, TargetParams params);
 std::string format_target(const Target &target);
 void write_target(const std::string &path, const Target &target);
 
-// Parses TARGET.yaml text. The geometry is rebuilt from kind and parameters; the points
-// listed in the file then override the coordinates of the points with those ids (so a
-// measured target can be described). Throws zc::InputError naming `source` and the field for:
-// text that is not YAML, a missing or unknown kind, a missing, non-numeric or out-of-range
-// parameter, a point without id or with non-finite coordinates, an id the kind does not
-// have, a repeated id.
+// Parses TARGET.yaml text: the subset format_target writes (top-level "key: value" lines,
+// "points:" with one "- { id: ..., X: ..., Y: ..., Z: ... }" line per point, comments),
+// read by zoomcal's own line parser, not OpenCV's (which can loop forever on malformed
+// input). The geometry is rebuilt from kind and parameters; the points listed in the file
+// then override the coordinates of the points with those ids (so a measured target can be
+// described). Throws zc::InputError naming `source`, the line and the field for: a line that
+// is not of that form, an unknown or repeated field, a missing or unknown kind, a missing,
+// non-numeric or out-of-range parameter, a point without id or with a missing or non-finite
+// coordinate, an id the kind does not have, a repeated id.
 Target parse_target(const std::string &text, const std::string &source);
 Target read_target(const std::string &path);
 

@@ -1,5 +1,7 @@
-// libFuzzer harness: TARGET.yaml parsing (target/target.h, through OpenCV's FileStorage and
-// zoomcal's validation). Any input must give a Target or a zc::InputError, nothing else.
+// libFuzzer harness: TARGET.yaml parsing (target/target.h: zoomcal's line parser and the
+// target's validation). Any input must give a Target or a zc::InputError, nothing else; the
+// corpus keeps the inputs on which OpenCV's YAML reader, used before, threw std::length_error
+// or looped forever.
 #include <cstddef>
 #include <cstdint>
 #include <string>
