@@ -37,17 +37,6 @@ const char *const kHelp =
     "Refuses (exit 1) non-finite or inconsistent observations, fewer equations than\n"
     "unknowns, and geometry that does not separate the parameters (naming them).\n";
 
-adjust::ImageSize parse_size(const std::string &text)
-{
-    auto parts = cli::split(text, 'x');
-    if (parts.size() == 2) {
-        auto w = cli::parse_integer(parts[0]), h = cli::parse_integer(parts[1]);
-        if (w && h && *w > 1 && *h > 1 && *w < 1000000 && *h < 1000000)
-            return {int(*w), int(*h)};
-    }
-    throw UsageError("--image-size: '" + text + "' is not WIDTHxHEIGHT in pixels");
-}
-
 int run(int argc, char **argv)
 {
     // "-o PATH" arrives as two positional arguments (the parser takes only --long options).
@@ -73,17 +62,8 @@ int run(int argc, char **argv)
     adjust::Options opt;
     opt.full_covariance = true; // RESULT.yaml holds the full correlation matrix
     opt.fixed.intrinsics(adjust::P3) = true;
-    if (args.has("fix")) {
-        opt.fixed.intrinsics.setConstant(false);
-        for (const auto &name : args.list("fix")) {
-            if (name == "none" || name.empty())
-                continue;
-            int k = adjust::intrinsic_index(name);
-            if (k < 0)
-                throw UsageError("--fix: unknown parameter '" + name + "' (x0,y0,a1,a2,a3,p1,p2,p3,fx,fy)");
-            opt.fixed.intrinsics(k) = true;
-        }
-    }
+    if (args.has("fix"))
+        adjust::fix_intrinsics_by_name(opt.fixed, args.list("fix"));
     std::vector<double> pp;
     if (args.has("fix-principal-point")) {
         pp = args.reals("fix-principal-point");
@@ -93,7 +73,7 @@ int run(int argc, char **argv)
     }
     adjust::ImageSize size;
     if (args.has("image-size"))
-        size = parse_size(args.str("image-size"));
+        size = adjust::parse_image_size(args.str("image-size"));
 
     const auto obs = read_observations(obs_path);
     adjust::Problem problem = adjust::problem_from_observations(obs, obs_path, r0);

@@ -50,31 +50,16 @@ int run(int argc, char **argv)
     if (!(opt.r0 > 0))
         throw UsageError("--r0 must be positive");
     opt.fixed.intrinsics(adjust::P3) = true;
-    if (args.has("fix")) {
-        opt.fixed.intrinsics.setConstant(false);
-        for (const auto &name : args.list("fix")) {
-            if (name == "none")
-                continue;
-            int k = adjust::intrinsic_index(name);
-            if (k < 0)
-                throw UsageError("--fix: unknown parameter '" + name + "' (x0,y0,a1,a2,a3,p1,p2,p3,fx,fy)");
-            opt.fixed.intrinsics(k) = true;
-        }
-    }
+    if (args.has("fix"))
+        adjust::fix_intrinsics_by_name(opt.fixed, args.list("fix"));
     if (args.has("fix-principal-point")) {
         auto pp = args.reals("fix-principal-point");
         if (pp.size() != 2)
             throw UsageError("--fix-principal-point takes X,Y");
         opt.principal_point = Eigen::Vector2d(pp[0], pp[1]);
     }
-    if (args.has("image-size")) {
-        auto wh = cli::split(args.str("image-size"), 'x');
-        auto w = wh.size() == 2 ? cli::parse_integer(wh[0]) : std::nullopt;
-        auto h = wh.size() == 2 ? cli::parse_integer(wh[1]) : std::nullopt;
-        if (!w || !h || *w < 2 || *h < 2 || *w > 1000000 || *h > 1000000)
-            throw UsageError("--image-size: '" + args.str("image-size") + "' is not WIDTHxHEIGHT in pixels");
-        opt.size = {int(*w), int(*h)};
-    }
+    if (args.has("image-size"))
+        opt.size = adjust::parse_image_size(args.str("image-size"));
     opt.snooping.critical = args.real("critical", 3.29);
 
     const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");

@@ -1,4 +1,5 @@
 #include "adjust/initial.h"
+#include "cli/args.h"
 
 #include <algorithm>
 #include <cmath>
@@ -224,6 +225,17 @@ Parameters initial_values(const Problem &problem, ImageSize size)
         p.poses.push_back(pose);
     }
     return p;
+}
+
+ImageSize parse_image_size(const std::string &text)
+{
+    auto parts = cli::split(text, 'x');
+    if (parts.size() == 2) {
+        auto w = cli::parse_integer(parts[0]), h = cli::parse_integer(parts[1]);
+        if (w && h && *w > 1 && *h > 1 && *w < 1000000 && *h < 1000000)
+            return {int(*w), int(*h)};
+    }
+    throw UsageError("--image-size: '" + text + "' is not WIDTHxHEIGHT in pixels");
 }
 
 } // namespace zc::adjust

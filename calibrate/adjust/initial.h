@@ -24,6 +24,9 @@ struct ImageSize {
 
 ImageSize image_size_or_extent(const Problem &problem, ImageSize given);
 
+// "WIDTHxHEIGHT" in pixels (2 .. 999999 each), the --image-size option. Throws zc::UsageError.
+ImageSize parse_image_size(const std::string &text);
+
 // Initial parameters for every image of `problem`. Throws InputError (naming the source)
 // when no image allows the closed form (no image with 6 non-coplanar points on a 3-D target,
 // homographies degenerate on a planar one) or a pose cannot be estimated.

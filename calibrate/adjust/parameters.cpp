@@ -1,4 +1,5 @@
 #include "adjust/parameters.h"
+#include "cli/command.h"
 
 #include <cassert>
 
@@ -69,6 +70,23 @@ Pose from_zc(const zc_pose &pose)
     Pose p;
     p << pose.tx, pose.ty, pose.tz, pose.alpha, pose.beta, pose.gamma;
     return p;
+}
+
+} // namespace zc::adjust
+
+namespace zc::adjust {
+
+void fix_intrinsics_by_name(FixedMask &mask, const std::vector<std::string> &names)
+{
+    mask.intrinsics.setConstant(false);
+    for (const auto &name : names) {
+        if (name == "none" || name.empty())
+            continue;
+        const int k = intrinsic_index(name);
+        if (k < 0)
+            throw UsageError("--fix: unknown parameter '" + name + "' (x0,y0,a1,a2,a3,p1,p2,p3,fx,fy)");
+        mask.intrinsics(k) = true;
+    }
 }
 
 } // namespace zc::adjust

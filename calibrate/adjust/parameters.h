@@ -54,4 +54,9 @@ struct FixedMask {
     bool pose_fixed(size_t image, int k) const { return image < poses.size() && poses[image](k); }
 };
 
+// Sets mask.intrinsics from a list of names ("x0" ... "fy"; "none" fixes nothing): exactly the
+// named intrinsics are fixed afterwards (the --fix option). Throws zc::UsageError naming an
+// unknown name.
+void fix_intrinsics_by_name(FixedMask &mask, const std::vector<std::string> &names);
+
 } // namespace zc::adjust

@@ -217,13 +217,22 @@ static inline int undistort_one(const dist_coefs *in, zc_real x, zc_real y, zc_r
     return ZC_OK;
 }
 
-int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *xu, zc_real *yu)
+static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo, zc_real *yo);
+
+/* One point either way: validation shared by zc_undistort_point and zc_distort_point. */
+static int map_one(int inverse, const zc_intrinsics *in, zc_real x, zc_real y, zc_real *ox,
+                   zc_real *oy)
 {
     dist_coefs c;
-    if (xu == NULL || yu == NULL || zc_intrinsics_check(in) != ZC_OK)
+    if (ox == NULL || oy == NULL || zc_intrinsics_check(in) != ZC_OK)
         return ZC_ERR_INVAL;
     prepare(in, &c);
-    return undistort_one(&c, x, y, xu, yu);
+    return inverse ? distort_one(&c, x, y, ox, oy) : undistort_one(&c, x, y, ox, oy);
+}
+
+int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *xu, zc_real *yu)
+{
+    return map_one(0, in, x, y, xu, yu);
 }
 
 /* Newton's tolerance at an ideal point, px; float resolves about 6e-5 px at 1000 px, so
@@ -356,11 +365,7 @@ static int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
 
 int zc_distort_point(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y)
 {
-    dist_coefs c;
-    if (x == NULL || y == NULL || zc_intrinsics_check(in) != ZC_OK)
-        return ZC_ERR_INVAL;
-    prepare(in, &c);
-    return distort_one(&c, xu, yu, x, y);
+    return map_one(1, in, xu, yu, x, y);
 }
 
 static int camera_of(const zc_real R[9], const zc_pose *pose, const zc_real X[3], zc_real N[3])

@@ -29,11 +29,12 @@ static std::string data_dir()
 
 static void real_circle_grid_matches_opencv_detections(void **)
 {
-    std::string dir = data_dir();
-    if (dir.empty()) {
+    // No C++ object may be alive at skip(): cmocka leaves the test by longjmp.
+    if (data_dir().empty()) {
         std::printf("SKIP: $ZC_SHARED_DIR/data/real/acircles-640x512 not present\n");
         skip();
     }
+    const std::string dir = data_dir();
     cv::FileStorage fs(dir + "/opencv_result_left.xml", cv::FileStorage::READ);
     cv::Mat pts;
     fs["image_points_left"] >> pts; // 25 x 44, 2 channels: OpenCV pixels (x right, y down)
@@ -88,11 +89,12 @@ static void real_circle_grid_matches_opencv_detections(void **)
 // of 522.78 (measured 523.0 and 523.7, sigma 1.2 px).
 static void real_circle_grid_calibrates_like_opencv(void **)
 {
-    std::string dir = data_dir();
-    if (dir.empty()) {
+    // No C++ object may be alive at skip(): cmocka leaves the test by longjmp.
+    if (data_dir().empty()) {
         std::printf("SKIP: $ZC_SHARED_DIR/data/real/acircles-640x512 not present\n");
         skip();
     }
+    const std::string dir = data_dir();
     TargetParams p;
     p.rows = 11;
     p.cols = 4;

@@ -112,11 +112,12 @@ static void csv_matches_the_paper_text(void **state)
 {
     (void)state;
     const char *shared = std::getenv("ZC_SHARED_DIR");
-    const std::string path = std::string(shared ? shared : "") + "/seed/000_3c387d49054dba46.txt";
-    if (!shared || !std::ifstream(path)) {
+    // No C++ object may be alive at skip(): cmocka leaves the test by longjmp.
+    if (!shared || !std::ifstream(std::string(shared) + "/seed/000_3c387d49054dba46.txt")) {
         print_message("skipped: the paper's text is not available ($ZC_SHARED_DIR/seed)\n");
         skip();
     }
+    const std::string path = std::string(shared) + "/seed/000_3c387d49054dba46.txt";
     const std::string text = zc::read_text_file(path);
     const size_t at = text.find("Table 10: Calibration results of focal length");
     assert_true(at != std::string::npos);
