@@ -39,19 +39,15 @@ const char *const kHelp =
 
 int run(int argc, char **argv)
 {
-    // "-o PATH" arrives as two positional arguments (the parser takes only --long options).
     cli::Args args(argc, argv, {"observations", "output", "fix", "fix-principal-point", "r0", "image-size", "critical"},
                    {"no-snooping"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;
     }
-    std::string output = args.str("output", "");
-    const auto &pos = args.positional();
-    if (pos.size() == 2 && pos[0] == "-o")
-        output = pos[1];
-    else if (!pos.empty())
-        throw UsageError("unexpected argument '" + pos[0] + "'");
+    if (!args.positional().empty())
+        throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+    const std::string output = args.str("output", "");
     if (output.empty())
         throw UsageError("missing -o RESULT.yaml");
     const std::string obs_path = args.str("observations");

@@ -6,7 +6,6 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "detect/detect.h"
-#include "target/short_options.h"
 
 namespace {
 
@@ -30,9 +29,7 @@ std::string base_name(const std::string &path)
 
 int run_detect(int argc, char **argv)
 {
-    std::vector<std::string> storage;
-    std::vector<char *> av = zc::with_long_output_option(argc, argv, storage);
-    zc::cli::Args args(argc, av.data(), {"target", "o", "overlay", "window"}, {"no-refine", "keep-going"});
+    zc::cli::Args args(argc, argv, {"target", "o", "overlay", "window"}, {"no-refine", "keep-going"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;

@@ -37,12 +37,9 @@ int run(int argc, char **argv)
         std::fputs(kHelp, stdout);
         return 0;
     }
-    std::string output = args.str("output", "");
-    const auto &pos = args.positional();
-    if (pos.size() == 2 && pos[0] == "-o")
-        output = pos[1];
-    else if (!pos.empty())
-        throw UsageError("unexpected argument '" + pos[0] + "'");
+    if (!args.positional().empty())
+        throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+    const std::string output = args.str("output", "");
     if (output.empty())
         throw UsageError("missing -o GRID.csv");
     zoom::GridOptions opt;

@@ -7,7 +7,6 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "render/render.h"
-#include "target/short_options.h"
 
 namespace {
 
@@ -45,9 +44,7 @@ zc::Vec3 vec3(const zc::cli::Args &a, const char *name)
 
 int run_render(int argc, char **argv)
 {
-    std::vector<std::string> storage;
-    std::vector<char *> av = zc::with_long_output_option(argc, argv, storage);
-    zc::cli::Args args(argc, av.data(),
+    zc::cli::Args args(argc, argv,
                        {"target", "o", "truth", "size", "f", "pp", "r0", "radial", "tangential", "position",
                         "angles-deg", "eye", "look-at", "roll-deg", "up", "supersample", "blur", "lpf", "jitter",
                         "noise", "frames", "seed", "black", "white", "background"});

@@ -3,7 +3,6 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
-#include "target/short_options.h"
 #include "target/target.h"
 
 namespace {
@@ -26,9 +25,7 @@ const char *const kHelp =
 
 int run_target(int argc, char **argv)
 {
-    std::vector<std::string> storage;
-    std::vector<char *> av = zc::with_long_output_option(argc, argv, storage);
-    zc::cli::Args args(argc, av.data(), {"rows", "cols", "spacing", "line-width", "radius", "size", "o", "output"});
+    zc::cli::Args args(argc, argv, {"rows", "cols", "spacing", "line-width", "radius", "size", "o", "output"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;

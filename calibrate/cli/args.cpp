@@ -15,6 +15,13 @@ Args::Args(int argc, char **argv, const std::set<std::string> &valued,
             help_ = true;
             continue;
         }
+        // The one short option: -o FILE (or -o=FILE) is the subcommand's --o or --output.
+        if (a == "-o" || a.compare(0, 3, "-o=") == 0) {
+            const std::string name = valued.count("o") ? "o" : "output";
+            if (!valued.count(name))
+                throw UsageError("unknown option -o");
+            a = "--" + name + a.substr(2);
+        }
         if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
             std::string name = a.substr(2), value;
             bool inline_value = false;

@@ -83,24 +83,8 @@ std::string num(double v)
     return b;
 }
 
-// The short option -o (the only one) spelled as the long --o the parser knows.
-std::vector<char *> with_long_output_option(int argc, char **argv, std::vector<std::string> *keep)
-{
-    keep->assign(argv, argv + argc);
-    std::vector<char *> out;
-    for (std::string &s : *keep) {
-        if (s == "-o" || s.rfind("-o=", 0) == 0)
-            s.insert(0, "-");
-        out.push_back(&s[0]);
-    }
-    return out;
-}
-
 int cmd_build(int argc, char **argv)
 {
-    std::vector<std::string> keep;
-    std::vector<char *> args = with_long_output_option(argc, argv, &keep);
-    argv = args.data();
     cli::Args a(argc, argv, {"grid", "o", "emit-c", "symbol", "space", "method", "r0", "image-size"},
                 {"quiet"});
     if (a.help()) {
