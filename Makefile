@@ -39,7 +39,8 @@ PKG_CONFIG ?= pkg-config
 # Debian packages the project needs; `make deps` installs the missing ones.
 DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
 	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
-	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev
+	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev \
+	libmrcal-dev
 
 ifeq ($(NODEPS),1)
 DEPS :=
