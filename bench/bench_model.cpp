@@ -3,6 +3,7 @@
 // zc_undistort_point is closed form (the paper's distortion is a function of the observed
 // point); cv::undistortPoints iterates (OpenCV's distortion maps ideal to observed).
 // zc_project inverts the distortion by Newton; cv::projectPoints applies its forward model.
+// Each pair is timed in alternating rounds, best round kept, so both see the same machine load.
 // Both sides get distortion of the same size (about 5 px radial, 1 px tangential at the
 // corners of a 768 x 576 image, f = 1000 px). Errors are against exact references computed in
 // long double: ours against eq. 6-8 directly, OpenCV's against its own forward model.
@@ -21,22 +22,32 @@
 namespace {
 
 constexpr size_t kPoints = 1000000;
-constexpr int kRepeats = 5;
+constexpr int kRepeats = 15;
 
 const zc_intrinsics kth = {384.0, 288.0, 1000.0, 1000.0, 200.0, -2.5e-3, 1e-5, -2e-7,
                            2e-6,  -1.5e-6, 1e-7};
 const double cv_k1 = -0.05, cv_k2 = 0.01, cv_p1 = 2e-3, cv_p2 = -1.5e-3, cv_k3 = 0.0;
 
-template <class F> double best_ns_per_point(F &&f)
+// Times two contenders in alternating rounds (so both see the same load on a shared machine)
+// and keeps the best round of each, in ns per point.
+struct Race {
+    double a, b;
+};
+template <class A, class B> Race race(A &&fa, B &&fb)
 {
-    double best = 1e300;
+    Race best = {1e300, 1e300};
     for (int r = 0; r < kRepeats; r++) {
         auto t0 = std::chrono::steady_clock::now();
-        f();
+        fa();
         auto t1 = std::chrono::steady_clock::now();
-        best = std::min(best, std::chrono::duration<double, std::nano>(t1 - t0).count());
+        fb();
+        auto t2 = std::chrono::steady_clock::now();
+        best.a = std::min(best.a, std::chrono::duration<double, std::nano>(t1 - t0).count());
+        best.b = std::min(best.b, std::chrono::duration<double, std::nano>(t2 - t1).count());
     }
-    return best / kPoints;
+    best.a /= kPoints;
+    best.b /= kPoints;
+    return best;
 }
 
 // Eq. 6-7 in long double: the exact reference for our undistortion.
@@ -74,18 +85,6 @@ int main()
         obs[2 * i] = ux(rng);
         obs[2 * i + 1] = uy(rng);
     }
-    double ns_ours = best_ns_per_point([&] {
-        if (zc_undistort_points(&kth, obs.data(), ours.data(), kPoints, nullptr) != ZC_OK)
-            std::abort();
-    });
-    double err_ours = 0;
-    for (size_t i = 0; i < kPoints; i++) {
-        long double dx, dy;
-        ref_distortion(obs[2 * i], obs[2 * i + 1], dx, dy);
-        err_ours = std::max(err_ours, (double)std::fabs((long double)ours[2 * i] - (obs[2 * i] - dx)));
-        err_ours = std::max(err_ours, (double)std::fabs((long double)ours[2 * i + 1] - (obs[2 * i + 1] - dy)));
-    }
-
     // OpenCV: observed pixels produced by its own forward model from known ideal points.
     const double f = 1000, cx = 384, cy = 287;
     cv::Matx33d K(f, 0, cx, 0, f, cy, 0, 0, 1);
@@ -97,7 +96,20 @@ int main()
         cv_ideal_true[i] = cv::Point2d((double)(xn * f + cx), (double)(yn * f + cy));
         cv_obs[i] = cv::Point2d((double)(xd * f + cx), (double)(yd * f + cy));
     }
-    double ns_cv = best_ns_per_point([&] { cv::undistortPoints(cv_obs, cv_out, K, dist, cv::noArray(), K); });
+    Race undist_t = race(
+        [&] {
+            if (zc_undistort_points(&kth, obs.data(), ours.data(), kPoints, nullptr) != ZC_OK)
+                std::abort();
+        },
+        [&] { cv::undistortPoints(cv_obs, cv_out, K, dist, cv::noArray(), K); });
+    const double ns_ours = undist_t.a, ns_cv = undist_t.b;
+    double err_ours = 0;
+    for (size_t i = 0; i < kPoints; i++) {
+        long double dx, dy;
+        ref_distortion(obs[2 * i], obs[2 * i + 1], dx, dy);
+        err_ours = std::max(err_ours, (double)std::fabs((long double)ours[2 * i] - (obs[2 * i] - dx)));
+        err_ours = std::max(err_ours, (double)std::fabs((long double)ours[2 * i + 1] - (obs[2 * i + 1] - dy)));
+    }
     double err_cv = 0;
     for (size_t i = 0; i < kPoints; i++)
         err_cv = std::max({err_cv, std::fabs(cv_out[i].x - cv_ideal_true[i].x),
@@ -119,14 +131,24 @@ int main()
         cvX[i] = cv::Point3d(XYZ[3 * i], XYZ[3 * i + 1], XYZ[3 * i + 2]);
     }
     const zc_pose pose = {40, -30, 1100, 5 * M_PI / 180, -4 * M_PI / 180, 2 * M_PI / 180};
-    double ns_proj = best_ns_per_point([&] {
-        if (zc_project_points(&kth, &pose, XYZ.data(), proj.data(), kPoints, nullptr) != ZC_OK)
-            std::abort();
-    });
-    // Reference: the observed point must satisfy x - d(x) = ideal (eq. 8) in long double.
-    double err_proj = 0;
     double R[9];
     zc_rotation(&pose, R);
+    cv::Matx33d Rcv;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            Rcv(r, c) = (r == 0 ? 1 : -1) * R[3 * r + c];
+    cv::Vec3d T(pose.tx, pose.ty, pose.tz), rvec, tvec = -(Rcv * T);
+    cv::Rodrigues(Rcv, rvec);
+    std::vector<cv::Point2d> cv_proj;
+    Race proj_t = race(
+        [&] {
+            if (zc_project_points(&kth, &pose, XYZ.data(), proj.data(), kPoints, nullptr) != ZC_OK)
+                std::abort();
+        },
+        [&] { cv::projectPoints(cvX, rvec, tvec, K, dist, cv_proj); });
+    const double ns_proj = proj_t.a, ns_cvproj = proj_t.b;
+    // Reference: the observed point must satisfy x - d(x) = ideal (eq. 8) in long double.
+    double err_proj = 0;
     for (size_t i = 0; i < kPoints; i++) {
         long double d[3] = {XYZ[3 * i] - pose.tx, XYZ[3 * i + 1] - pose.ty, XYZ[3 * i + 2] - pose.tz};
         long double N[3];
@@ -139,14 +161,6 @@ int main()
         err_proj = std::max(err_proj, (double)std::fabs(proj[2 * i] - dx - iu));
         err_proj = std::max(err_proj, (double)std::fabs(proj[2 * i + 1] - dy - iv));
     }
-    cv::Matx33d Rcv;
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            Rcv(r, c) = (r == 0 ? 1 : -1) * R[3 * r + c];
-    cv::Vec3d T(pose.tx, pose.ty, pose.tz), rvec, tvec = -(Rcv * T);
-    cv::Rodrigues(Rcv, rvec);
-    std::vector<cv::Point2d> cv_proj;
-    double ns_cvproj = best_ns_per_point([&] { cv::projectPoints(cvX, rvec, tvec, K, dist, cv_proj); });
     double err_cvproj = 0;
     for (size_t i = 0; i < kPoints; i += 1) {
         cv::Vec3d Xc = Rcv * (cv::Vec3d(cvX[i].x, cvX[i].y, cvX[i].z) - T);

@@ -4,6 +4,31 @@
 #include "zoomcal/model.h"
 #include "zc_math.h"
 
+/*
+ * Batch configuration. The batch forms treat ZC_BLOCK points in lockstep so the FPU pipelines
+ * and SIMD lanes have independent work where one point would wait on its own results. On
+ * 32-bit ARM (the Cortex-M4F has neither double precision nor SIMD) lockstep only costs code,
+ * so ZC_BLOCK is 0 there and the batches take the per-point path. With GCC on x86-64 the batch
+ * kernels are compiled twice, for the baseline ISA and for AVX2, and chosen at run time
+ * (ZC_DISPATCH); both give identical results: AVX2 alone has no FMA, and -std=c99 does not
+ * contract a * b + c.
+ */
+#ifndef ZC_BLOCK
+#if defined(__arm__) || defined(__thumb__)
+#define ZC_BLOCK 0
+#else
+#define ZC_BLOCK 8
+#endif
+#endif
+#if ZC_BLOCK > 0 && defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(ZC_NO_DISPATCH)
+#define ZC_DISPATCH 1
+/* Hot helpers are inlined into each ISA's copy of the kernels. */
+#define ZC_HOT static inline __attribute__((always_inline))
+#else
+#define ZC_HOT static inline
+#endif
+
 int zc_intrinsics_check(const zc_intrinsics *in)
 {
     if (in == NULL)
@@ -89,7 +114,7 @@ typedef struct dist_coefs {
  * to them; beyond the first zero of P the image folds over, and a second branch further out
  * (e.g. a3 < 0) solves x - d(x) = xu too but is not an image of anything.
  */
-static zc_real fold_poly(const dist_coefs *c, zc_real q)
+ZC_HOT zc_real fold_poly(const dist_coefs *c, zc_real q)
 {
     return 1 + c->asum - q * (3 * c->a1 + q * (5 * c->a2 + q * 7 * c->a3));
 }
@@ -128,7 +153,7 @@ static zc_real fold_limit(const dist_coefs *c)
 }
 
 /* Is an observed point (offset xt, yt from the principal point) inside the radial fold? */
-static int inside_fold(const dist_coefs *c, zc_real xt, zc_real yt)
+ZC_HOT int inside_fold(const dist_coefs *c, zc_real xt, zc_real yt)
 {
     const zc_real q = (xt * xt + yt * yt) * c->inv_r02;
     return q < c->q_limit && fold_poly(c, q) > 0 && fold_poly(c, 0) > 0;
@@ -155,7 +180,7 @@ static void prepare(const zc_intrinsics *in, dist_coefs *c)
  *   d = x~ B(q) + t P,  B = a1 (q-1) + a2 (q^2-1) + a3 (q^3-1),  t = 1 + p3 r^2,
  *   J = B I + (2 B'(q) / r0^2) x~ x~' + t dP + 2 p3 P x~'.
  */
-static inline void distortion_of(const dist_coefs *in, zc_real x, zc_real y, zc_real d[2],
+ZC_HOT void distortion_of(const dist_coefs *in, zc_real x, zc_real y, zc_real d[2],
                                  zc_real J[4])
 {
     const zc_real xt = x - in->x0, yt = y - in->y0;
@@ -237,7 +262,7 @@ int zc_undistort_point(const zc_intrinsics *in, zc_real x, zc_real y, zc_real *x
 
 /* Newton's tolerance at an ideal point, px; float resolves about 6e-5 px at 1000 px, so
  * there the tolerance grows with the coordinates. */
-static zc_real tolerance_at(zc_real xu, zc_real yu)
+ZC_HOT zc_real tolerance_at(zc_real xu, zc_real yu)
 {
 #ifdef ZC_REAL_FLOAT
     return ZC_DISTORT_TOL_PX * (1 + (ZC_FABS(xu) + ZC_FABS(yu)) / 1024);
@@ -248,7 +273,7 @@ static zc_real tolerance_at(zc_real xu, zc_real yu)
 
 /* Step s after step prev (iteration it): converged when the step, or the error C s^2 it
  * leaves in Newton's quadratic regime (C ~ s / prev^2), is below the tolerance. */
-static int converged(zc_real s, zc_real prev, zc_real tol, int it)
+ZC_HOT int converged(zc_real s, zc_real prev, zc_real tol, int it)
 {
     return s <= tol || (it > 0 && s < ZC_C(0.25) * prev && s * s * s <= ZC_C(0.1) * tol * prev * prev);
 }
@@ -298,69 +323,6 @@ static int distort_one(const dist_coefs *in, zc_real xu, zc_real yu, zc_real *xo
         prev = s;
     }
     return ZC_ERR_NOCONV;
-}
-
-/*
- * Batches invert ZC_BLOCK points in lockstep: from the fixed-point start, ZC_BLOCK_ITER
- * Newton steps on independent
- * points keep the FPU busy where one point's iteration would wait on its own results. Each
- * point is then accepted by the same tests as distort_one (det(J_F) > 0 at every step, last
- * step or its predicted error below the tolerance); any point not accepted is redone by
- * distort_one, which iterates further or reports the error.
- */
-#define ZC_BLOCK 4
-#define ZC_BLOCK_ITER 2
-
-static int finite_block(const zc_real *uv);
-
-static int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
-{
-    zc_real x[ZC_BLOCK], y[ZC_BLOCK], s[ZC_BLOCK], prev[ZC_BLOCK], mindet[ZC_BLOCK];
-    int k, it, ok = 1;
-    for (k = 0; k < ZC_BLOCK; k++) {
-        zc_real d[2];
-        /* Fixed-point start x = xu + d(xu): within |J_d| |d| of the solution. */
-        distortion_of(in, uv[2 * k], uv[2 * k + 1], d, NULL);
-        x[k] = uv[2 * k] + d[0];
-        y[k] = uv[2 * k + 1] + d[1];
-        mindet[k] = 1;
-        s[k] = prev[k] = 0;
-    }
-    for (it = 0; it < ZC_BLOCK_ITER; it++) {
-        for (k = 0; k < ZC_BLOCK; k++) {
-            zc_real d[2], J[4], fx, fy, a, e, det, inv, sx, sy;
-            distortion_of(in, x[k], y[k], d, J);
-            fx = x[k] - d[0] - uv[2 * k];
-            fy = y[k] - d[1] - uv[2 * k + 1];
-            a = 1 - J[0];
-            e = 1 - J[3];
-            det = a * e - J[1] * J[2];
-            inv = 1 / det;
-            sx = (e * fx + J[1] * fy) * inv;
-            sy = (a * fy + J[2] * fx) * inv;
-            x[k] -= sx;
-            y[k] -= sy;
-            mindet[k] = det < mindet[k] ? det : mindet[k];
-            prev[k] = s[k];
-            s[k] = ZC_FABS(sx) > ZC_FABS(sy) ? ZC_FABS(sx) : ZC_FABS(sy);
-        }
-    }
-    for (k = 0; k < ZC_BLOCK; k++) {
-        const zc_real tol = tolerance_at(uv[2 * k], uv[2 * k + 1]);
-        if (!(mindet[k] > 0) || !ZC_FINITE(x[k]) || !ZC_FINITE(y[k]) ||
-            !converged(s[k], prev[k], tol, ZC_BLOCK_ITER - 1) ||
-            !inside_fold(in, x[k] - in->x0, y[k] - in->y0)) {
-            ok = 0;
-            break;
-        }
-    }
-    if (ok) {
-        for (k = 0; k < ZC_BLOCK; k++) {
-            out[2 * k] = x[k];
-            out[2 * k + 1] = y[k];
-        }
-    }
-    return ok;
 }
 
 int zc_distort_point(const zc_intrinsics *in, zc_real xu, zc_real yu, zc_real *x, zc_real *y)
@@ -417,29 +379,6 @@ static int ideal_of(const zc_intrinsics *in, const zc_real R[9], const zc_pose *
     return ZC_OK;
 }
 
-/*
- * Ideal pixels of ZC_BLOCK points at once, branch-free so the loop vectorizes. Returns 1 when
- * every point is finite and in front of the camera; otherwise 0, and the caller takes the
- * per-point path that says which error applies.
- */
-static int ideal_block(const zc_intrinsics *in, const zc_real R[9], const zc_pose *pose,
-                       const zc_real *X, zc_real *uv)
-{
-    int k, ok = 1;
-    for (k = 0; k < ZC_BLOCK; k++) {
-        const zc_real dx = X[3 * k] - pose->tx, dy = X[3 * k + 1] - pose->ty,
-                      dz = X[3 * k + 2] - pose->tz;
-        const zc_real n0 = R[0] * dx + R[1] * dy + R[2] * dz;
-        const zc_real n1 = R[3] * dx + R[4] * dy + R[5] * dz;
-        const zc_real n2 = R[6] * dx + R[7] * dy + R[8] * dz;
-        const zc_real inv = 1 / n2;
-        uv[2 * k] = in->x0 - in->fx * n0 * inv;
-        uv[2 * k + 1] = in->y0 - in->fy * n1 * inv;
-        ok &= (n2 < 0);
-    }
-    return ok && finite_block(uv);
-}
-
 static int check_projection_args(const zc_intrinsics *in, const zc_pose *pose, const void *X,
                                  const void *x, const void *y)
 {
@@ -484,7 +423,17 @@ int zc_project(const zc_intrinsics *in, const zc_pose *pose, const zc_real X[3],
     return project_one(in, &c, R, pose, X, x, y);
 }
 
-static int finite_block(const zc_real *uv)
+/*
+ * Batches invert ZC_BLOCK points in lockstep: from the fixed-point start, ZC_BLOCK_ITER
+ * Newton steps on independent points. Each point is then accepted by the same tests as
+ * distort_one (det(J_F) > 0 at every step, last step or its predicted error below the
+ * tolerance); when any point of the block is not accepted, the block is redone point by point
+ * by distort_one, which iterates further or reports the error.
+ */
+#if ZC_BLOCK > 0
+#define ZC_BLOCK_ITER 2
+
+ZC_HOT int finite_block(const zc_real *uv)
 {
     int k;
     for (k = 0; k < 2 * ZC_BLOCK; k++)
@@ -493,9 +442,82 @@ static int finite_block(const zc_real *uv)
     return 1;
 }
 
+ZC_HOT int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
+{
+    zc_real x[ZC_BLOCK], y[ZC_BLOCK], s[ZC_BLOCK], prev[ZC_BLOCK], mindet[ZC_BLOCK];
+    int k, it, ok = 1;
+    for (k = 0; k < ZC_BLOCK; k++) {
+        zc_real d[2];
+        /* Fixed-point start x = xu + d(xu): within |J_d| |d| of the solution. */
+        distortion_of(in, uv[2 * k], uv[2 * k + 1], d, NULL);
+        x[k] = uv[2 * k] + d[0];
+        y[k] = uv[2 * k + 1] + d[1];
+        mindet[k] = 1;
+        s[k] = prev[k] = 0;
+    }
+    for (it = 0; it < ZC_BLOCK_ITER; it++) {
+        for (k = 0; k < ZC_BLOCK; k++) {
+            zc_real d[2], J[4], fx, fy, a, e, det, inv, sx, sy;
+            distortion_of(in, x[k], y[k], d, J);
+            fx = x[k] - d[0] - uv[2 * k];
+            fy = y[k] - d[1] - uv[2 * k + 1];
+            a = 1 - J[0];
+            e = 1 - J[3];
+            det = a * e - J[1] * J[2];
+            inv = 1 / det;
+            sx = (e * fx + J[1] * fy) * inv;
+            sy = (a * fy + J[2] * fx) * inv;
+            x[k] -= sx;
+            y[k] -= sy;
+            mindet[k] = det < mindet[k] ? det : mindet[k];
+            prev[k] = s[k];
+            s[k] = ZC_FABS(sx) > ZC_FABS(sy) ? ZC_FABS(sx) : ZC_FABS(sy);
+        }
+    }
+    for (k = 0; k < ZC_BLOCK; k++) {
+        const zc_real tol = tolerance_at(uv[2 * k], uv[2 * k + 1]);
+        if (!(mindet[k] > 0) || !ZC_FINITE(x[k]) || !ZC_FINITE(y[k]) ||
+            !converged(s[k], prev[k], tol, ZC_BLOCK_ITER - 1) ||
+            !inside_fold(in, x[k] - in->x0, y[k] - in->y0)) {
+            ok = 0;
+            break;
+        }
+    }
+    if (ok) {
+        for (k = 0; k < ZC_BLOCK; k++) {
+            out[2 * k] = x[k];
+            out[2 * k + 1] = y[k];
+        }
+    }
+    return ok;
+}
+
+/*
+ * Ideal pixels of ZC_BLOCK points at once, branch-free so the loop vectorizes. Returns 1 when
+ * every point is finite and in front of the camera; otherwise 0, and the caller takes the
+ * per-point path that says which error applies.
+ */
+ZC_HOT int ideal_block(const zc_intrinsics *in, const zc_real R[9], const zc_pose *pose,
+                       const zc_real *X, zc_real *uv)
+{
+    int k, ok = 1;
+    for (k = 0; k < ZC_BLOCK; k++) {
+        const zc_real dx = X[3 * k] - pose->tx, dy = X[3 * k + 1] - pose->ty,
+                      dz = X[3 * k + 2] - pose->tz;
+        const zc_real n0 = R[0] * dx + R[1] * dy + R[2] * dz;
+        const zc_real n1 = R[3] * dx + R[4] * dy + R[5] * dz;
+        const zc_real n2 = R[6] * dx + R[7] * dy + R[8] * dz;
+        const zc_real inv = 1 / n2;
+        uv[2 * k] = in->x0 - in->fx * n0 * inv;
+        uv[2 * k + 1] = in->y0 - in->fy * n1 * inv;
+        ok &= (n2 < 0);
+    }
+    return ok && finite_block(uv);
+}
+
 /* Closed-form undistortion of ZC_BLOCK points, branch-free so it vectorizes; 0 if any
  * result is not finite (the caller then takes the per-point path and reports it). */
-static int undistort_block(const dist_coefs *in, const zc_real *xy, zc_real *out)
+ZC_HOT int undistort_block(const dist_coefs *in, const zc_real *xy, zc_real *out)
 {
     zc_real uv[2 * ZC_BLOCK];
     int k;
@@ -512,26 +534,27 @@ static int undistort_block(const dist_coefs *in, const zc_real *xy, zc_real *out
     return 1;
 }
 
-/* Shared loop of the 2-D batch forms; `inverse` selects distortion over undistortion. */
-static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out,
+#endif /* ZC_BLOCK > 0 */
+
+/* Shared loop of the 2-D batch forms, inputs validated; `inverse` selects distortion over
+ * undistortion. */
+ZC_HOT int map_kernel(int inverse, const dist_coefs *c, const zc_real *xy, zc_real *xy_out,
                       size_t n, size_t *bad_index)
 {
-    dist_coefs c;
     size_t i;
-    if ((n > 0 && (xy == NULL || xy_out == NULL)) || zc_intrinsics_check(in) != ZC_OK)
-        return ZC_ERR_INVAL;
-    prepare(in, &c);
     for (i = 0; i < n; i++) {
         zc_real u, v;
         int st;
+#if ZC_BLOCK > 0
         if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK &&
-            (inverse ? finite_block(xy + 2 * i) && distort_block(&c, xy + 2 * i, xy_out + 2 * i)
-                     : undistort_block(&c, xy + 2 * i, xy_out + 2 * i))) {
+            (inverse ? finite_block(xy + 2 * i) && distort_block(c, xy + 2 * i, xy_out + 2 * i)
+                     : undistort_block(c, xy + 2 * i, xy_out + 2 * i))) {
             i += ZC_BLOCK - 1;
             continue;
         }
-        st = inverse ? distort_one(&c, xy[2 * i], xy[2 * i + 1], &u, &v)
-                         : undistort_one(&c, xy[2 * i], xy[2 * i + 1], &u, &v);
+#endif
+        st = inverse ? distort_one(c, xy[2 * i], xy[2 * i + 1], &u, &v)
+                     : undistort_one(c, xy[2 * i], xy[2 * i + 1], &u, &v);
         if (st != ZC_OK) {
             if (bad_index != NULL)
                 *bad_index = i;
@@ -541,6 +564,88 @@ static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, z
         xy_out[2 * i + 1] = v;
     }
     return ZC_OK;
+}
+
+/* Loop of zc_project_points, inputs validated. */
+ZC_HOT int project_kernel(const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                          const zc_pose *pose, const zc_real *XYZ, zc_real *xy_out, size_t n,
+                          size_t *bad_index)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        zc_real u, v;
+        int st;
+#if ZC_BLOCK > 0
+        zc_real uv[2 * ZC_BLOCK];
+        if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK &&
+            ideal_block(in, R, pose, XYZ + 3 * i, uv) && distort_block(c, uv, xy_out + 2 * i)) {
+            i += ZC_BLOCK - 1;
+            continue;
+        }
+#endif
+        st = project_one(in, c, R, pose, XYZ + 3 * i, &u, &v);
+        if (st != ZC_OK) {
+            if (bad_index != NULL)
+                *bad_index = i;
+            return st;
+        }
+        xy_out[2 * i] = u;
+        xy_out[2 * i + 1] = v;
+    }
+    return ZC_OK;
+}
+
+#ifdef ZC_DISPATCH
+/* One copy of each kernel per ISA; the AVX2 one where the CPU (and the OS) supports it. */
+static int have_avx2(void)
+{
+    __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
+    return __builtin_cpu_supports("avx2");
+}
+
+__attribute__((target("avx2"))) static int map_avx2(int inverse, const dist_coefs *c,
+                                                    const zc_real *xy, zc_real *xy_out, size_t n,
+                                                    size_t *bad_index)
+{
+    return map_kernel(inverse, c, xy, xy_out, n, bad_index);
+}
+
+static int map_base(int inverse, const dist_coefs *c, const zc_real *xy, zc_real *xy_out,
+                    size_t n, size_t *bad_index)
+{
+    return map_kernel(inverse, c, xy, xy_out, n, bad_index);
+}
+
+__attribute__((target("avx2"))) static int project_avx2(const zc_intrinsics *in,
+                                                        const dist_coefs *c, const zc_real R[9],
+                                                        const zc_pose *pose, const zc_real *XYZ,
+                                                        zc_real *xy_out, size_t n,
+                                                        size_t *bad_index)
+{
+    return project_kernel(in, c, R, pose, XYZ, xy_out, n, bad_index);
+}
+
+static int project_base(const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                        const zc_pose *pose, const zc_real *XYZ, zc_real *xy_out, size_t n,
+                        size_t *bad_index)
+{
+    return project_kernel(in, c, R, pose, XYZ, xy_out, n, bad_index);
+}
+#define MAP_KERNEL(...) (have_avx2() ? map_avx2(__VA_ARGS__) : map_base(__VA_ARGS__))
+#define PROJECT_KERNEL(...) (have_avx2() ? project_avx2(__VA_ARGS__) : project_base(__VA_ARGS__))
+#else
+#define MAP_KERNEL map_kernel
+#define PROJECT_KERNEL project_kernel
+#endif
+
+static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out,
+                      size_t n, size_t *bad_index)
+{
+    dist_coefs c;
+    if ((n > 0 && (xy == NULL || xy_out == NULL)) || zc_intrinsics_check(in) != ZC_OK)
+        return ZC_ERR_INVAL;
+    prepare(in, &c);
+    return MAP_KERNEL(inverse, &c, xy, xy_out, n, bad_index);
 }
 
 int zc_undistort_points(const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out, size_t n,
@@ -560,30 +665,11 @@ int zc_project_points(const zc_intrinsics *in, const zc_pose *pose, const zc_rea
 {
     zc_real R[9];
     dist_coefs c;
-    size_t i;
     if (pose == NULL || (n > 0 && (XYZ == NULL || xy_out == NULL)))
         return ZC_ERR_INVAL;
     if (zc_intrinsics_check(in) != ZC_OK || !pose_finite(pose))
         return ZC_ERR_INVAL;
     rotation_of(pose, R);
     prepare(in, &c);
-    for (i = 0; i < n; i++) {
-        zc_real u, v, uv[2 * ZC_BLOCK];
-        int st;
-        if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK) {
-            if (ideal_block(in, R, pose, XYZ + 3 * i, uv) && distort_block(&c, uv, xy_out + 2 * i)) {
-                i += ZC_BLOCK - 1;
-                continue;
-            }
-        }
-        st = project_one(in, &c, R, pose, XYZ + 3 * i, &u, &v);
-        if (st != ZC_OK) {
-            if (bad_index != NULL)
-                *bad_index = i;
-            return st;
-        }
-        xy_out[2 * i] = u;
-        xy_out[2 * i + 1] = v;
-    }
-    return ZC_OK;
+    return PROJECT_KERNEL(in, &c, R, pose, XYZ, xy_out, n, bad_index);
 }

@@ -3,44 +3,13 @@
  * within 2e-3 px on the same cases.
  *
  * This translation unit compiles lib's model.c a second time with zc_real = float and every
- * public name prefixed zcf_, next to the double library linked as usual.
+ * public name prefixed zcf_ (model_rename.h), next to the double library linked as usual.
  */
+#define MODEL_PREFIX zcf_
 #define ZC_REAL_FLOAT
-#define zc_real zcf_real
-#define zc_intrinsics zcf_intrinsics
-#define zc_pose zcf_pose
-#define zc_intrinsics_check zcf_intrinsics_check
-#define zc_rotation zcf_rotation
-#define zc_rotation_angles zcf_rotation_angles
-#define zc_distortion zcf_distortion
-#define zc_undistort_point zcf_undistort_point
-#define zc_distort_point zcf_distort_point
-#define zc_world_to_camera zcf_world_to_camera
-#define zc_project_ideal zcf_project_ideal
-#define zc_project zcf_project
-#define zc_undistort_points zcf_undistort_points
-#define zc_distort_points zcf_distort_points
-#define zc_project_points zcf_project_points
-#include "model.c"
-#undef zc_real
-#undef zc_intrinsics
-#undef zc_pose
-#undef zc_intrinsics_check
-#undef zc_rotation
-#undef zc_rotation_angles
-#undef zc_distortion
-#undef zc_undistort_point
-#undef zc_distort_point
-#undef zc_world_to_camera
-#undef zc_project_ideal
-#undef zc_project
-#undef zc_undistort_points
-#undef zc_distort_points
-#undef zc_project_points
+#include "model_rename.h"
+#include "model_rename_end.h"
 #undef ZC_REAL_FLOAT
-#undef ZOOMCAL_MODEL_H
-#undef ZC_DISTORT_MAX_ITER
-#undef ZC_DISTORT_TOL_PX
 #include "zoomcal/model.h"
 
 #include <setjmp.h>
@@ -71,7 +40,7 @@ static void float_undistortion_and_distortion_agree_with_double(void **state)
     for (int j = 0; j < 576; j += 8)
         for (int i = 0; i < 768; i += 8) {
             double u, v, x, y;
-            float uf, vf, xf, yf;
+            float uf = 0, vf = 0, xf = 0, yf = 0;
             assert_int_equal(zc_undistort_point(&kth, i, j, &u, &v), ZC_OK);
             assert_int_equal(zcf_undistort_point(&kf, (float)i, (float)j, &uf, &vf), ZC_OK);
             worst_u = fmax(worst_u, fmax(fabs(u - uf), fabs(v - vf)));

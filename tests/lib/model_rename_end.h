@@ -1,0 +1,19 @@
+/* Ends model_rename.h: restores the library's names for what follows. */
+#undef zc_real
+#undef zc_intrinsics
+#undef zc_pose
+#undef zc_intrinsics_check
+#undef zc_rotation
+#undef zc_rotation_angles
+#undef zc_distortion
+#undef zc_undistort_point
+#undef zc_distort_point
+#undef zc_world_to_camera
+#undef zc_project_ideal
+#undef zc_project
+#undef zc_undistort_points
+#undef zc_distort_points
+#undef zc_project_points
+#undef ZOOMCAL_MODEL_H
+#undef ZC_DISTORT_MAX_ITER
+#undef ZC_DISTORT_TOL_PX
