@@ -120,9 +120,10 @@ ZC_HOT zc_real fold_poly(const dist_coefs *c, zc_real q)
 }
 
 /*
- * q_limit: the smallest critical point of P in (0, inf) at which P <= 0, or +inf (stored as
- * the largest finite value). P has at most two critical points (roots of P' = -3 a1 - 10 a2 q
- * - 21 a3 q^2), so P > 0 on [0, q] exactly when P(0) > 0, P(q) > 0 and q < q_limit.
+ * q_limit: 0 when P(0) <= 0; else the smallest critical point of P in (0, inf) at which
+ * P <= 0, or +inf (stored as the largest finite value). P has at most two critical points
+ * (roots of P' = -3 a1 - 10 a2 q - 21 a3 q^2), so P > 0 on [0, q] exactly when P(q) > 0 and
+ * q < q_limit.
  */
 static zc_real fold_limit(const dist_coefs *c)
 {
@@ -146,6 +147,8 @@ static zc_real fold_limit(const dist_coefs *c)
     } else if (B != 0) {
         crit[n++] = -C / B;
     }
+    if (!(fold_poly(c, 0) > 0))
+        return 0; /* folded at the centre already: no observed point is inside */
     for (i = 0; i < n; i++)
         if (ZC_FINITE(crit[i]) && crit[i] > 0 && crit[i] < lim && !(fold_poly(c, crit[i]) > 0))
             lim = crit[i];
@@ -156,7 +159,7 @@ static zc_real fold_limit(const dist_coefs *c)
 ZC_HOT int inside_fold(const dist_coefs *c, zc_real xt, zc_real yt)
 {
     const zc_real q = (xt * xt + yt * yt) * c->inv_r02;
-    return q < c->q_limit && fold_poly(c, q) > 0 && fold_poly(c, 0) > 0;
+    return q < c->q_limit && fold_poly(c, q) > 0;
 }
 
 static void prepare(const zc_intrinsics *in, dist_coefs *c)
@@ -432,6 +435,11 @@ int zc_project(const zc_intrinsics *in, const zc_pose *pose, const zc_real X[3],
  */
 #if ZC_BLOCK > 0
 #define ZC_BLOCK_ITER 2
+#ifdef ZC_REAL_FLOAT
+#define ZC_REAL_MAX FLT_MAX
+#else
+#define ZC_REAL_MAX DBL_MAX
+#endif
 
 ZC_HOT int finite_block(const zc_real *uv)
 {
@@ -475,13 +483,15 @@ ZC_HOT int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
         }
     }
     for (k = 0; k < ZC_BLOCK; k++) {
+        /* distort_one's tests (converged, inside_fold), combined with & so the loop vectorizes;
+         * a NaN or an infinity fails the comparison. */
         const zc_real tol = tolerance_at(uv[2 * k], uv[2 * k + 1]);
-        if (!(mindet[k] > 0) || !ZC_FINITE(x[k]) || !ZC_FINITE(y[k]) ||
-            !converged(s[k], prev[k], tol, ZC_BLOCK_ITER - 1) ||
-            !inside_fold(in, x[k] - in->x0, y[k] - in->y0)) {
-            ok = 0;
-            break;
-        }
+        const zc_real xt = x[k] - in->x0, yt = y[k] - in->y0;
+        const zc_real q = (xt * xt + yt * yt) * in->inv_r02;
+        const zc_real sk = s[k], pk = prev[k];
+        ok &= (mindet[k] > 0) & (ZC_FABS(xt) + ZC_FABS(yt) <= ZC_REAL_MAX) &
+              ((sk <= tol) | ((sk < ZC_C(0.25) * pk) & (sk * sk * sk <= ZC_C(0.1) * tol * pk * pk))) &
+              (q < in->q_limit) & (fold_poly(in, q) > 0);
     }
     if (ok) {
         for (k = 0; k < ZC_BLOCK; k++) {
