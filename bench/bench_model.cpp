@@ -116,9 +116,19 @@ int main()
                            std::fabs(cv_out[i].y - cv_ideal_true[i].y)});
 
     std::printf("undistort %zu points, 1 thread:\n", kPoints);
-    std::printf("  zc_undistort_point   %8.2f ns/point   worst error %.2e px (closed form)\n", ns_ours, err_ours);
+    std::printf("  zc_undistort_points  %8.2f ns/point   worst error %.2e px (closed form, batch)\n", ns_ours, err_ours);
     std::printf("  cv::undistortPoints  %8.2f ns/point   worst error %.2e px (default 5 iterations)\n", ns_cv, err_cv);
     std::printf("  ratio OpenCV/zoomcal %8.1fx  (target >= 15x)\n", ns_cv / ns_ours);
+    // One call per point: what a caller pays without the batch form.
+    Race single_u = race(
+        [&] {
+            for (size_t i = 0; i < kPoints; i++)
+                if (zc_undistort_point(&kth, obs[2 * i], obs[2 * i + 1], &ours[2 * i], &ours[2 * i + 1]) != ZC_OK)
+                    std::abort();
+        },
+        [&] { cv::undistortPoints(cv_obs, cv_out, K, dist, cv::noArray(), K); });
+    std::printf("  zc_undistort_point   %8.2f ns/point   (one call per point: checks and set-up each time)\n",
+                single_u.a);
 
     // ---------------------------------------------------------------- projection
     std::uniform_real_distribution<double> uw(-300, 300), uz(0, 200);
@@ -170,8 +180,17 @@ int main()
                                (double)std::fabs(cv_proj[i].y - (yd * f + cy))});
     }
     std::printf("project %zu points, 1 thread:\n", kPoints);
-    std::printf("  zc_project           %8.2f ns/point   worst residual %.2e px (Newton inversion)\n", ns_proj, err_proj);
+    std::printf("  zc_project_points    %8.2f ns/point   worst residual %.2e px (Newton inversion, batch)\n", ns_proj, err_proj);
     std::printf("  cv::projectPoints    %8.2f ns/point   worst error %.2e px (forward model)\n", ns_cvproj, err_cvproj);
     std::printf("  ratio OpenCV/zoomcal %8.2fx  (target >= 1x)\n", ns_cvproj / ns_proj);
+    Race single_p = race(
+        [&] {
+            for (size_t i = 0; i < kPoints; i++)
+                if (zc_project(&kth, &pose, &XYZ[3 * i], &proj[2 * i], &proj[2 * i + 1]) != ZC_OK)
+                    std::abort();
+        },
+        [&] { cv::projectPoints(cvX, rvec, tvec, K, dist, cv_proj); });
+    std::printf("  zc_project           %8.2f ns/point   (one call per point: rotation, checks and set-up each time)\n",
+                single_p.a);
     return 0;
 }
