@@ -262,7 +262,7 @@ $(CROSS_DIR)/libzcfw.a: $(CROSS_FW_OBJS)
 
 cross: $(CROSS_DIR)/libzoomcal.a $(if $(CROSS_FW_OBJS),$(CROSS_DIR)/libzcfw.a) | $(DEPS)
 	@scripts/cross-report.sh $(CROSS_DIR)/libzoomcal.a lib $(CROSS_DIR)/lib 16384 512
-	@if [ -f $(CROSS_DIR)/libzcfw.a ]; then scripts/cross-report.sh $(CROSS_DIR)/libzcfw.a firmware_tools/core $(CROSS_DIR)/fw; fi
+	@if [ -f $(CROSS_DIR)/libzcfw.a ]; then scripts/cross-report.sh $(CROSS_DIR)/libzcfw.a firmware_tools/core $(CROSS_DIR)/fw 16384 1024; fi
 
 # ---------------------------------------------------------------- fuzz (clang libFuzzer)
 FUZZ_DIR := $(BUILD)/fuzz
