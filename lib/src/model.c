@@ -546,54 +546,51 @@ ZC_HOT int undistort_block(const dist_coefs *in, const zc_real *xy, zc_real *out
 
 #endif /* ZC_BLOCK > 0 */
 
-/* Shared loop of the 2-D batch forms, inputs validated; `inverse` selects distortion over
- * undistortion. */
-ZC_HOT int map_kernel(int inverse, const dist_coefs *c, const zc_real *xy, zc_real *xy_out,
-                      size_t n, size_t *bad_index)
+/* The batch forms. */
+enum { BATCH_UNDISTORT, BATCH_DISTORT, BATCH_PROJECT };
+
+/* One point of a batch (the per-point path, which also says which error applies). */
+ZC_HOT int batch_one(int mode, const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                     const zc_pose *pose, const zc_real *p, zc_real *u, zc_real *v)
 {
-    size_t i;
-    for (i = 0; i < n; i++) {
-        zc_real u, v;
-        int st;
-#if ZC_BLOCK > 0
-        if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK &&
-            (inverse ? finite_block(xy + 2 * i) && distort_block(c, xy + 2 * i, xy_out + 2 * i)
-                     : undistort_block(c, xy + 2 * i, xy_out + 2 * i))) {
-            i += ZC_BLOCK - 1;
-            continue;
-        }
-#endif
-        st = inverse ? distort_one(c, xy[2 * i], xy[2 * i + 1], &u, &v)
-                     : undistort_one(c, xy[2 * i], xy[2 * i + 1], &u, &v);
-        if (st != ZC_OK) {
-            if (bad_index != NULL)
-                *bad_index = i;
-            return st;
-        }
-        xy_out[2 * i] = u;
-        xy_out[2 * i + 1] = v;
-    }
-    return ZC_OK;
+    if (mode == BATCH_PROJECT)
+        return project_one(in, c, R, pose, p, u, v);
+    return mode == BATCH_DISTORT ? distort_one(c, p[0], p[1], u, v) : undistort_one(c, p[0], p[1], u, v);
 }
 
-/* Loop of zc_project_points, inputs validated. */
-ZC_HOT int project_kernel(const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
-                          const zc_pose *pose, const zc_real *XYZ, zc_real *xy_out, size_t n,
-                          size_t *bad_index)
+#if ZC_BLOCK > 0
+/* ZC_BLOCK points in lockstep; 0 when any of them needs the per-point path. */
+ZC_HOT int batch_block(int mode, const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                       const zc_pose *pose, const zc_real *p, zc_real *out)
 {
+    zc_real uv[2 * ZC_BLOCK];
+    if (mode == BATCH_PROJECT)
+        return ideal_block(in, R, pose, p, uv) && distort_block(c, uv, out);
+    if (mode == BATCH_DISTORT)
+        return finite_block(p) && distort_block(c, p, out);
+    return undistort_block(c, p, out);
+}
+#endif
+
+/* Loop of the batch forms, inputs validated: in = 2 (undistort, distort) or 3 (project)
+ * coordinates per point, out = 2. */
+ZC_HOT int batch_kernel(int mode, const zc_intrinsics *in, const dist_coefs *c,
+                        const zc_real R[9], const zc_pose *pose, const zc_real *src,
+                        zc_real *xy_out, size_t n, size_t *bad_index)
+{
+    const size_t stride = mode == BATCH_PROJECT ? 3 : 2;
     size_t i;
     for (i = 0; i < n; i++) {
         zc_real u, v;
         int st;
 #if ZC_BLOCK > 0
-        zc_real uv[2 * ZC_BLOCK];
         if (i % ZC_BLOCK == 0 && n - i >= ZC_BLOCK &&
-            ideal_block(in, R, pose, XYZ + 3 * i, uv) && distort_block(c, uv, xy_out + 2 * i)) {
+            batch_block(mode, in, c, R, pose, src + stride * i, xy_out + 2 * i)) {
             i += ZC_BLOCK - 1;
             continue;
         }
 #endif
-        st = project_one(in, c, R, pose, XYZ + 3 * i, &u, &v);
+        st = batch_one(mode, in, c, R, pose, src + stride * i, &u, &v);
         if (st != ZC_OK) {
             if (bad_index != NULL)
                 *bad_index = i;
@@ -606,46 +603,34 @@ ZC_HOT int project_kernel(const zc_intrinsics *in, const dist_coefs *c, const zc
 }
 
 #ifdef ZC_DISPATCH
-/* One copy of each kernel per ISA; the AVX2 one where the CPU (and the OS) supports it. */
-static int have_avx2(void)
+/* One copy of the kernel per ISA; the AVX2 one where the CPU (and the OS) supports it. */
+__attribute__((target("avx2"))) static int batch_avx2(int mode, const zc_intrinsics *in,
+                                                      const dist_coefs *c, const zc_real R[9],
+                                                      const zc_pose *pose, const zc_real *src,
+                                                      zc_real *xy_out, size_t n,
+                                                      size_t *bad_index)
+{
+    return batch_kernel(mode, in, c, R, pose, src, xy_out, n, bad_index);
+}
+
+static int batch_base(int mode, const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                      const zc_pose *pose, const zc_real *src, zc_real *xy_out, size_t n,
+                      size_t *bad_index)
+{
+    return batch_kernel(mode, in, c, R, pose, src, xy_out, n, bad_index);
+}
+
+static int batch(int mode, const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
+                 const zc_pose *pose, const zc_real *src, zc_real *xy_out, size_t n,
+                 size_t *bad_index)
 {
     __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
-    return __builtin_cpu_supports("avx2");
+    if (__builtin_cpu_supports("avx2"))
+        return batch_avx2(mode, in, c, R, pose, src, xy_out, n, bad_index);
+    return batch_base(mode, in, c, R, pose, src, xy_out, n, bad_index);
 }
-
-__attribute__((target("avx2"))) static int map_avx2(int inverse, const dist_coefs *c,
-                                                    const zc_real *xy, zc_real *xy_out, size_t n,
-                                                    size_t *bad_index)
-{
-    return map_kernel(inverse, c, xy, xy_out, n, bad_index);
-}
-
-static int map_base(int inverse, const dist_coefs *c, const zc_real *xy, zc_real *xy_out,
-                    size_t n, size_t *bad_index)
-{
-    return map_kernel(inverse, c, xy, xy_out, n, bad_index);
-}
-
-__attribute__((target("avx2"))) static int project_avx2(const zc_intrinsics *in,
-                                                        const dist_coefs *c, const zc_real R[9],
-                                                        const zc_pose *pose, const zc_real *XYZ,
-                                                        zc_real *xy_out, size_t n,
-                                                        size_t *bad_index)
-{
-    return project_kernel(in, c, R, pose, XYZ, xy_out, n, bad_index);
-}
-
-static int project_base(const zc_intrinsics *in, const dist_coefs *c, const zc_real R[9],
-                        const zc_pose *pose, const zc_real *XYZ, zc_real *xy_out, size_t n,
-                        size_t *bad_index)
-{
-    return project_kernel(in, c, R, pose, XYZ, xy_out, n, bad_index);
-}
-#define MAP_KERNEL(...) (have_avx2() ? map_avx2(__VA_ARGS__) : map_base(__VA_ARGS__))
-#define PROJECT_KERNEL(...) (have_avx2() ? project_avx2(__VA_ARGS__) : project_base(__VA_ARGS__))
 #else
-#define MAP_KERNEL map_kernel
-#define PROJECT_KERNEL project_kernel
+#define batch batch_kernel
 #endif
 
 static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out,
@@ -655,7 +640,8 @@ static int map_points(int inverse, const zc_intrinsics *in, const zc_real *xy, z
     if ((n > 0 && (xy == NULL || xy_out == NULL)) || zc_intrinsics_check(in) != ZC_OK)
         return ZC_ERR_INVAL;
     prepare(in, &c);
-    return MAP_KERNEL(inverse, &c, xy, xy_out, n, bad_index);
+    return batch(inverse ? BATCH_DISTORT : BATCH_UNDISTORT, in, &c, NULL, NULL, xy, xy_out, n,
+                 bad_index);
 }
 
 int zc_undistort_points(const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out, size_t n,
@@ -681,5 +667,5 @@ int zc_project_points(const zc_intrinsics *in, const zc_pose *pose, const zc_rea
         return ZC_ERR_INVAL;
     rotation_of(pose, R);
     prepare(in, &c);
-    return PROJECT_KERNEL(in, &c, R, pose, XYZ, xy_out, n, bad_index);
+    return batch(BATCH_PROJECT, in, &c, R, pose, XYZ, xy_out, n, bad_index);
 }
