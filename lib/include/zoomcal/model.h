@@ -137,6 +137,10 @@ int zc_project(const zc_intrinsics *in, const zc_pose *pose, const zc_real X[3],
  * bad_index is not NULL, its index is stored there; outputs of earlier points are written,
  * those of the failing and later points are not. in and out may not overlap, except that
  * zc_undistort_points and zc_distort_points allow out == in.
+ * Speed: on hosts, points go 8 at a time in lockstep (vectorized; built with GCC for x86-64,
+ * an AVX2 copy is chosen at run time where the CPU has it), each accepted by the same tests
+ * as the single-point functions and otherwise redone one by one; the results do not depend
+ * on the copy. On 32-bit ARM the batches are plain loops over the single-point code.
  */
 int zc_undistort_points(const zc_intrinsics *in, const zc_real *xy, zc_real *xy_out, size_t n,
                         size_t *bad_index);
