@@ -48,10 +48,23 @@ static size_t cells_for(size_t n, unsigned shift)
     return (n + ((size_t)1 << shift) - 1) >> shift;
 }
 
-/* The plan lives at the start of the working memory while zc_remap_init builds it. */
+/* Scratch of the 8-bit sampler (inside_u8) for ZC_CHUNK pixels: the pixel pairs of the
+   upper and lower row (16-bit: left | right << 8) and the weights. */
+#define ZC_CHUNK 32
+typedef struct zc_taps {
+    uint16_t top[ZC_CHUNK], bot[ZC_CHUNK];
+    uint8_t fx[ZC_CHUNK], fy[ZC_CHUNK];
+} zc_taps;
+
+/* Working memory: the plan (while zc_remap_init builds it), the tap scratch, the slots. */
 static size_t plan_bytes(void)
 {
     return (sizeof(zc_remap) + 7) & ~(size_t)7;
+}
+
+static size_t slots_offset(void)
+{
+    return plan_bytes() + ((sizeof(zc_taps) + 7) & ~(size_t)7);
 }
 
 size_t zc_remap_work_size(size_t roi_width)
@@ -59,7 +72,7 @@ size_t zc_remap_work_size(size_t roi_width)
     if (roi_width == 0 || roi_width > ZC_REMAP_MAX_DIM)
         return 0;
     /* ZC_SLOTS node rows, (cells + 1) nodes of two uint32 each, at the smallest step */
-    return plan_bytes() +
+    return slots_offset() +
            ZC_SLOTS * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
 }
 
@@ -406,7 +419,8 @@ static int samples_image(const zc_remap *p, zc_real col, zc_real row)
  * Largest distance between the interpolated and the exact position at the probe points of
  * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
  * step/4 and 3 step/4 (where the third-order error left by the curvature correction
- * peaks), the centre on the middle row. The run is built as walk_row builds it. Returns
+ * peaks), the centre on the middle row, and the region's last column (where a cell on
+ * the edge extrapolates its curvature from one side, the error grows towards it). The run is built as walk_row builds it. Returns
  * 0 for a cell not interpolated where no pixel can sample the source (the constant), and
  * a negative value for one rendered exactly per pixel (right, but slow: a finer grid may
  * interpolate it) or an interpolated cell straddling a fold in a way that matters (the
@@ -430,7 +444,8 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
     for (i = 0; i < r.count; i++, step_once(&r.at)) {
         zc_real col, row_e, ic, ir, ec, er, e;
         int st;
-        if (t == 2 * q ? i != 2 * q : (i != q && i != 3 * q))
+        if ((t == 2 * q ? i != 2 * q : (i != q && i != 3 * q)) &&
+            r.col + i + 1 != p->cfg.roi_width)
             continue;
         st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
                           &col, &row_e);
@@ -473,14 +488,16 @@ static int step_is_fine(zc_remap *p, unsigned shift, int last)
     p->node_rows = cy + 1;
     cells = p->nodes - 1;
     for (i = 0; i < ZC_SLOTS; i++) {
-        p->slot[i] = (uint32_t *)((unsigned char *)p + plan_bytes()) + i * 2 * p->nodes;
+        p->slot[i] = (uint32_t *)((unsigned char *)p + slots_offset()) + i * 2 * p->nodes;
         p->slot_row[i] = SIZE_MAX;
     }
     for (j = 0; j < ZC_PROBE_ROWS; j++) {
         const size_t k = (cy - 1) * j / (ZC_PROBE_ROWS - 1);
         load_cell_row(p, k);
-        for (i = 1; i <= 3; i++) {
-            const size_t row = (k << shift) + i * (p->step / 4);
+        for (i = 1; i <= 4; i++) { /* rows step/4 .. 3 step/4, and the region's last */
+            const size_t row = i < 4 ? (k << shift) + i * (p->step / 4) : p->cfg.roi_height - 1;
+            if (i == 4 && k + 1 != cy)
+                break;
             for (n = 0; n < cells && row < p->cfg.roi_height; n++) {
                 zc_real e;
                 if (n % (cells / ZC_PROBE_CELLS + 1) != 0 && n + 1 != cells)
@@ -594,6 +611,7 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
     p->scale_x = cfg->src_cam.fx / cfg->dst_cam.fx;
     p->scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
     p->ready = 0;
+    p->taps = (unsigned char *)p + plan_bytes();
     source_reach(p);
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
         if (step_is_fine(p, shift, shift == min_shift))
@@ -614,6 +632,7 @@ typedef struct row_ctx {
     size_t src_stride;
     unsigned char *dst; /* first pixel of the output row */
     zc_real *xy;
+    zc_taps *taps; /* the plan's scratch for inside_u8 */
 } row_ctx;
 
 /* A source pixel of either format, or the constant outside the image. */
@@ -626,24 +645,33 @@ static uint32_t any_tap(const zc_remap *p, const row_ctx *c, long x, long y)
     return p->cfg.format == ZC_PIXEL_U16 ? ((const uint16_t *)row)[x] : row[x];
 }
 
-/*
- * Output pixel i of the row from the fixed-point source position (xv, yv), every tap
- * checked: the blend of the samplers below with a 64-bit sum, for either format (on 8-bit
- * values it equals the 8-bit one).
- */
-static void sample_at(const zc_remap *p, const row_ctx *c, size_t i, uint32_t xv, uint32_t yv)
+/* Bilinear blend of four taps with 8-bit weights fx, fy (1/256 px), rounded:
+   ((p00 (256 - fx) + p01 fx) (256 - fy) + (p10 (256 - fx) + p11 fx) fy + 2^15) >> 16.
+   Every partial sum is non-negative; the total stays below 2^32 for 16-bit taps. */
+static uint32_t blend(uint32_t p00, uint32_t p01, uint32_t p10, uint32_t p11, uint32_t fx,
+                      uint32_t fy)
 {
-    const long ix = pixel_index(xv), iy = pixel_index(yv);
-    const int32_t fx = (int32_t)((xv >> 8) & 255), fy = (int32_t)((yv >> 8) & 255);
-    const int32_t p00 = (int32_t)any_tap(p, c, ix, iy), p01 = (int32_t)any_tap(p, c, ix + 1, iy);
-    const int32_t p10 = (int32_t)any_tap(p, c, ix, iy + 1);
-    const int32_t p11 = (int32_t)any_tap(p, c, ix + 1, iy + 1);
-    const int32_t top = (p00 << 8) + (p01 - p00) * fx, bot = (p10 << 8) + (p11 - p10) * fx;
-    const uint32_t v = (uint32_t)((((int64_t)top << 8) + (int64_t)(bot - top) * fy + 32768) >> 16);
+    const uint32_t top = p00 * (256 - fx) + p01 * fx, bot = p10 * (256 - fx) + p11 * fx;
+    return (top * (256 - fy) + bot * fy + 32768) >> 16;
+}
+
+/* Output pixel i of the row := v, in the plan's format. */
+static void put_pixel(const zc_remap *p, const row_ctx *c, size_t i, uint32_t v)
+{
     if (p->cfg.format == ZC_PIXEL_U16)
         ((uint16_t *)c->dst)[i] = (uint16_t)v;
     else
         c->dst[i] = (unsigned char)v;
+}
+
+/* Output pixel i of the row from the fixed-point source position (xv, yv), every tap
+   checked (the constant outside the image). */
+static void sample_at(const zc_remap *p, const row_ctx *c, size_t i, uint32_t xv, uint32_t yv)
+{
+    const long ix = pixel_index(xv), iy = pixel_index(yv);
+    put_pixel(p, c, i,
+              blend(any_tap(p, c, ix, iy), any_tap(p, c, ix + 1, iy), any_tap(p, c, ix, iy + 1),
+                    any_tap(p, c, ix + 1, iy + 1), (xv >> 8) & 255, (yv >> 8) & 255));
 }
 
 /* A run partly outside the source (or near its border): every tap checked. */
@@ -656,49 +684,75 @@ static ZC_NOINLINE void border_run(const zc_remap *p, const zc_run *r, const row
 }
 
 /*
- * Bilinear sampling of one run, for one pixel type T with accumulator ACC. Weights are
- * 8-bit (1/256 px): top = (p00 << 8) + (p01 - p00) fx, in [0, max << 8];
- * out = ((top << 8) + (bot - top) fy + 2^15) >> 16, up to 65535 * 2^16 for 16-bit pixels
- * (hence a 64-bit ACC there; 32 bits suffice for 8-bit). Inside the image the bias is
- * removed once per run, so the fast loop indexes with plain shifts.
+ * An 8-bit run wholly inside the image, ZC_CHUNK pixels at a time in two loops: a gather
+ * (positions stepped, the two pixel pairs read as 16-bit values, weights kept) into the
+ * plan's tap scratch, then the blend of the chunk, which has no branches and no
+ * addresses computed from data, so that the compiler vectorizes it (16-bit lanes: a pair
+ * blended across is at most 255 * 256). The bias is removed once, so indexing is shifts.
  */
-#define ZC_DEFINE_SAMPLER(NAME, T, ACC)                                                     \
-    static T NAME##_blend(int32_t p00, int32_t p01, int32_t p10, int32_t p11, int32_t fx,  \
-                          int32_t fy)                                                      \
-    {                                                                                      \
-        const int32_t top = (p00 << 8) + (p01 - p00) * fx;                                 \
-        const int32_t bot = (p10 << 8) + (p11 - p10) * fx;                                 \
-        return (T)((((ACC)top << 8) + (ACC)(bot - top) * fy + 32768) >> 16);               \
-    }                                                                                      \
-    static void NAME(const zc_remap *p, const zc_run *r, void *vctx)                       \
-    {                                                                                      \
-        const row_ctx *c = (const row_ctx *)vctx;                                          \
-        T *out = (T *)c->dst + r->col;                                                     \
-        const size_t count = r->count;                                                     \
-        zc_stepper s = r->at;                                                              \
-        size_t i;                                                                          \
-        if (!r->valid || r->outside) {                                                     \
-            for (i = 0; i < count; i++)                                                    \
-                out[i] = (T)p->cfg.outside;                                                \
-        } else if (r->inside) {                                                            \
-            const unsigned char *src = c->src;                                             \
-            const size_t stride = c->src_stride;                                           \
-            s.x -= (int64_t)ZC_BIAS << 32;                                                 \
-            s.y -= (int64_t)ZC_BIAS << 32;                                                 \
-            for (i = 0; i < count; i++, step_once(&s)) {                                   \
-                const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);     \
-                const T *r0 = (const T *)(src + (yv >> 16) * stride) + (xv >> 16);         \
-                const T *r1 = (const T *)((const unsigned char *)r0 + stride);             \
-                out[i] = NAME##_blend(r0[0], r0[1], r1[0], r1[1], (int32_t)((xv >> 8) & 255), \
-                                      (int32_t)((yv >> 8) & 255));                         \
-            }                                                                              \
-        } else {                                                                           \
-            border_run(p, r, c);                                                           \
-        }                                                                                  \
+static ZC_NOINLINE void inside_u8(const zc_run *r, const row_ctx *c)
+{
+    zc_taps *t = c->taps;
+    uint8_t *out = c->dst + r->col;
+    const uint8_t *src = c->src; /* locals: the byte stores below could alias *c */
+    const size_t stride = c->src_stride;
+    zc_stepper s = r->at;
+    size_t done, i;
+    s.x -= (int64_t)ZC_BIAS << 32;
+    s.y -= (int64_t)ZC_BIAS << 32;
+    for (done = 0; done < r->count; done += ZC_CHUNK, out += ZC_CHUNK) {
+        const size_t n = r->count - done < ZC_CHUNK ? r->count - done : ZC_CHUNK;
+        for (i = 0; i < n; i++, step_once(&s)) {
+            const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);
+            const uint8_t *r0 = src + (yv >> 16) * stride + (xv >> 16), *r1 = r0 + stride;
+            t->top[i] = (uint16_t)(r0[0] | r0[1] << 8);
+            t->bot[i] = (uint16_t)(r1[0] | r1[1] << 8);
+            t->fx[i] = (uint8_t)(xv >> 8);
+            t->fy[i] = (uint8_t)(yv >> 8);
+        }
+        for (i = 0; i < n; i++) {
+            const uint16_t fx = t->fx[i], fy = t->fy[i], a = t->top[i], b = t->bot[i];
+            const uint16_t top = (uint16_t)((a & 255) * (256 - fx) + (a >> 8) * fx);
+            const uint16_t bot = (uint16_t)((b & 255) * (256 - fx) + (b >> 8) * fx);
+            out[i] = (uint8_t)(((uint32_t)top * (256 - fy) + (uint32_t)bot * fy + 32768) >> 16);
+        }
     }
+}
 
-ZC_DEFINE_SAMPLER(sample_run_u8, uint8_t, int32_t)
-ZC_DEFINE_SAMPLER(sample_run_u16, uint16_t, int64_t)
+/* A 16-bit run wholly inside the image: one loop, the bias removed once. */
+static ZC_NOINLINE void inside_u16(const zc_run *r, const row_ctx *c)
+{
+    uint16_t *out = (uint16_t *)c->dst + r->col;
+    zc_stepper s = r->at;
+    size_t i;
+    s.x -= (int64_t)ZC_BIAS << 32;
+    s.y -= (int64_t)ZC_BIAS << 32;
+    for (i = 0; i < r->count; i++, step_once(&s)) {
+        const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);
+        const uint16_t *r0 = (const uint16_t *)(c->src + (yv >> 16) * c->src_stride) + (xv >> 16);
+        const uint16_t *r1 = (const uint16_t *)((const unsigned char *)r0 + c->src_stride);
+        out[i] = (uint16_t)blend(r0[0], r0[1], r1[0], r1[1], (xv >> 8) & 255, (yv >> 8) & 255);
+    }
+}
+
+/* Bilinear sampling of one run: the constant, the fast loops inside the image, or every
+   tap checked. */
+static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
+{
+    const row_ctx *c = (const row_ctx *)vctx;
+    size_t i;
+    if (!r->valid || r->outside) {
+        for (i = r->col; i < r->col + r->count; i++)
+            put_pixel(p, c, i, p->cfg.outside);
+    } else if (r->inside) {
+        if (p->cfg.format == ZC_PIXEL_U16)
+            inside_u16(r, c);
+        else
+            inside_u8(r, c);
+    } else {
+        border_run(p, r, c);
+    }
+}
 
 /* A position as zc_remap_source_coords gives it: o-xy, or the invalid marker. */
 static void coords_of(const zc_remap *p, int valid, uint32_t xv, uint32_t yv, zc_real *o)
@@ -780,10 +834,11 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     ctx.src = (const unsigned char *)src;
     ctx.src_stride = src_stride;
     ctx.xy = NULL;
+    ctx.taps = (zc_taps *)plan->taps;
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
         load_cell_row(plan, (first_row + r) >> plan->shift);
-        render_row(plan, first_row + r, bpp == 2 ? sample_run_u16 : sample_run_u8, &ctx);
+        render_row(plan, first_row + r, sample_run, &ctx);
     }
     return ZC_OK;
 }
@@ -812,6 +867,7 @@ int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
     ctx.src_stride = 0;
     ctx.dst = NULL;
     ctx.xy = xy;
+    ctx.taps = NULL;
     load_cell_row(plan, row >> plan->shift);
     render_row(plan, row, coords_run, &ctx);
     return ZC_OK;

@@ -20,6 +20,20 @@ static zc_intrinsics vga_lens(void)
     return c;
 }
 
+/* The VGA lens with pincushion distortion (a1 > 0): its fold lies far outside the image. */
+static zc_intrinsics pincushion_lens(void)
+{
+    zc_intrinsics c = {322.5, 236.0, 800.0, 805.0, 200.0, 1e-2, -1e-4, 0, 3e-6, -2e-6, 1e-7};
+    return c;
+}
+
+/* Uniform in [0, 1) from a 32-bit LCG: reproducible random cases. */
+static double uniform(uint32_t *seed)
+{
+    *seed = *seed * 1664525u + 1013904223u;
+    return (double)(*seed >> 8) / 16777216.0;
+}
+
 /* A 1920 x 1080 lens with strong barrel distortion: about 21 px at the corners. */
 static zc_intrinsics hd_lens(void)
 {
@@ -288,6 +302,36 @@ static void coordinates_within_0_02_px_wider_output_camera(void **state)
     c.dst_cam.x0 = 959.5;
     c.dst_cam.y0 = 539.5;
     assert_coordinates_within_0_02_px(&c, "1920x1080, output f 1100", 16);
+}
+
+/* The probe tolerance leaves room for the error between probe points: output cameras with
+   random focal lengths (0.6 .. 1.6 x the lens's, slightly anisotropic), centres and region
+   sizes, for the three lenses, every one within 0.02 px wherever it matters. */
+static void coordinates_within_0_02_px_random_output_cameras(void **state)
+{
+    const zc_intrinsics lenses[3] = {vga_lens(), hd_lens(), pincushion_lens()};
+    uint32_t seed = 12345;
+    double worst = 0;
+    int k;
+    (void)state;
+    for (k = 0; k < 24; k++) {
+        const zc_intrinsics cam = lenses[k % 3];
+        const size_t w = k % 3 == 1 ? 1920 : 640, h = k % 3 == 1 ? 1080 : 480;
+        zc_remap_config c = config_for(cam, w, h, ZC_PIXEL_U8);
+        unsigned step;
+        double e;
+        c.dst_width = c.roi_width = 40 + (size_t)(uniform(&seed) * (double)(w / 2 - 40));
+        c.dst_height = c.roi_height = 30 + (size_t)(uniform(&seed) * (double)(h / 2 - 30));
+        c.dst_cam.fx = cam.fx * (0.6 + uniform(&seed));
+        c.dst_cam.fy = c.dst_cam.fx * (0.97 + 0.06 * uniform(&seed));
+        c.dst_cam.x0 = uniform(&seed) * (double)c.dst_width;
+        c.dst_cam.y0 = uniform(&seed) * (double)c.dst_height;
+        e = worst_coordinate_error_of(&c, &step, 1);
+        if (e > worst)
+            worst = e;
+        assert_true(e <= 0.02);
+    }
+    print_message("      24 random output cameras: worst coordinate error %.5f px\n", worst);
 }
 
 /* ------------------------------------------------------------------ images */
@@ -596,9 +640,9 @@ static void init_rejects_bad_config_without_writing(void **state)
     EXPECT_INIT(ZC_ERR_INVAL, c.outside = 256);
     EXPECT_INIT(ZC_ERR_INVAL, (c.format = ZC_PIXEL_U16, c.outside = 65536));
     EXPECT_INIT(ZC_ERR_NOSPACE, (c.dst_width = c.roi_width = 4000));
-    /* invertible (barrel: ideal radius grows with the observed one) but so curved (r0 = 10 px: d'' ~ 0.02 / px at
-       the corners) that even a 4 px grid misses by ~0.05 px: refused, not approximated */
-    EXPECT_INIT(ZC_ERR_NOCONV, (c.src_cam.x0 = 31.5, c.src_cam.y0 = 23.5, c.src_cam.r0 = 10, c.src_cam.a1 = -0.01, c.src_cam.a2 = 0,
+    /* invertible (barrel: ideal radius grows with the observed one) but so curved (r0 = 10 px, a1 = -0.03) that even
+       the 8 px grid misses by more than ZC_REMAP_PROBE_TOL_PX (a1 = -0.02 is still accepted at step 8): refused */
+    EXPECT_INIT(ZC_ERR_NOCONV, (c.src_cam.x0 = 31.5, c.src_cam.y0 = 23.5, c.src_cam.r0 = 10, c.src_cam.a1 = -0.03, c.src_cam.a2 = 0,
                                 c.src_cam.a3 = 0, c.src_cam.p1 = 0, c.src_cam.p2 = 0,
                                 c.dst_cam = c.src_cam));
 #undef EXPECT_INIT
@@ -663,6 +707,7 @@ int main(void)
         cmocka_unit_test(coordinates_within_0_02_px_vga),
         cmocka_unit_test(coordinates_within_0_02_px_hd_strong_barrel),
         cmocka_unit_test(coordinates_within_0_02_px_wider_output_camera),
+        cmocka_unit_test(coordinates_within_0_02_px_random_output_cameras),
         cmocka_unit_test(u8_image_matches_exact_reference),
         cmocka_unit_test(u16_image_matches_exact_reference),
         cmocka_unit_test(u16_full_range_matches_reference_at_scale),

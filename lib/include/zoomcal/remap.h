@@ -25,11 +25,13 @@
  *   index, stepped by forward differences in 64-bit fixed point; the sampler rounds
  *   positions to 1/256 px. zc_remap_init chooses the largest step in
  *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation
- *   error, measured against the exact model at probe points of 17 spread grid cells (both
- *   ends included) of 9 spread rows of cells (first and last included: the corners of
- *   the region, where a polynomial lens curves most), is at most
- *   ZC_REMAP_PROBE_TOL_PX. The total coordinate error including the 1/256 rounding stays
- *   within 0.02 px (tests/lib/test_remap.c measures it at every pixel) wherever it
+ *   error of the positions the sampler uses (1/256 px rounding included), measured against
+ *   the exact model at probe points of 17 spread grid cells (both ends included) of 9
+ *   spread rows of cells (first and last included: the corners of the region, where a
+ *   polynomial lens curves most) and on the region's last row and column (where edge
+ *   cells extrapolate their curvature), is at most ZC_REMAP_PROBE_TOL_PX. The total
+ *   coordinate error stays within 0.02 px (tests/lib/test_remap.c measures it at every
+ *   pixel) wherever it
  *   matters: points whose exact and interpolated positions both sample nothing of the
  *   source (more than a pixel outside it) are the constant either way and are not probed.
  *   Four rows of grid nodes are held in working memory.
@@ -73,8 +75,10 @@ extern "C" {
 /* Grid steps tried by zc_remap_init, output pixels, powers of two. */
 #define ZC_REMAP_MAX_STEP 64
 #define ZC_REMAP_MIN_STEP 8
-/* Interpolation error allowed at the probe points, pixels (budget 0.02 px in all). */
-#define ZC_REMAP_PROBE_TOL_PX 0.01
+/* Position error allowed at the probe points, pixels. Between them it grows a little:
+   over every pixel of 950 random output cameras, regions and lenses accepted with this
+   tolerance the worst was 0.017 px (1.26 x), within the 0.02 px budget. */
+#define ZC_REMAP_PROBE_TOL_PX 0.0135
 
 /* What to produce. All sizes in pixels; rows and columns in stored-image indices. */
 typedef struct zc_remap_config {
@@ -100,6 +104,7 @@ typedef struct zc_remap {
     zc_real scale_x, scale_y; /* src.f / dst.f */
     zc_real reach[4];         /* ideal box that can sample the source: x min, max, y min, max */
     uint32_t *slot[4];        /* node rows in working memory, interleaved (col, row) */
+    void *taps;               /* the sampler's scratch in working memory */
     size_t slot_row[4];       /* node row held by each slot, or SIZE_MAX */
     size_t nodes;             /* grid nodes per row */
     size_t node_rows;         /* rows of grid nodes */
