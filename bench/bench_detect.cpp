@@ -36,12 +36,20 @@ int main()
         spec.axis = {0.577350269, 0.577350269, 0.577350269};
         spec.max_tilt = 0.3;
         spec.max_roll = 0.3;
-        for (double f : {700.0, 900.0}) { // two zoom settings
+        // two zoom settings x 60 poses within 0.3 rad of the diagonal (faces at 25-70 deg)
+        for (double f : {700.0, 900.0}) {
             spec.f = f;
             spec.distance = 2.2 * f;
             spec.a1 = 0.02;
-            report(f == 700 ? "cube 768x576, f 700 px" : "cube 768x576, f 900 px", zc::run_identification(cube, spec, opt, 25));
+            report(f == 700 ? "cube 768x576, f 700 px" : "cube 768x576, f 900 px", zc::run_identification(cube, spec, opt, 60));
         }
+        // grazing views: within 0.45 rad (faces up to ~75 deg); an image whose junction
+        // cell of an oblique face is lost with all its neighbours is dropped whole
+        spec.max_tilt = 0.45;
+        spec.f = 900;
+        spec.distance = 2.2 * 900;
+        report("cube, tilt 0.45, all faces", zc::run_identification(cube, spec, opt, 60));
+        report("cube, tilt 0.45, faces <= 65 deg", zc::run_identification(cube, spec, opt, 60, {}, 65));
     }
     {
         zc::TargetParams p;

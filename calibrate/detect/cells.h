@@ -29,11 +29,32 @@ struct FaceLabels {
     bool conflict = false;
 };
 
+// Image positions (o-xy) by label (u index, v index).
+using LabelPositions = std::map<std::pair<int, int>, cv::Point2d>;
+
+// The homography (3x3 CV_64F, label -> o-xy) fitted to the positions within `reach` steps
+// (either index) of `label`, `label` itself left out (with exactly three: the affine map);
+// empty when fewer than 3 positions or when they lie on one line of the grid (all with the
+// same u or the same v index).
+cv::Mat local_homography(const LabelPositions &pos, cv::Point label, int reach = 2);
+
+// Maps a label through H (label -> o-xy), and an image point back into label space.
+cv::Point2d label_to_image(const cv::Mat &H, cv::Point2d label);
+cv::Point2d image_to_label(const cv::Mat &H, cv::Point2d xy);
+
 // Propagates labels from the already labelled crossings over the cells: a cell with two
-// consecutive labelled corners g_k, g_k+1 one step apart gets g_k+3 = g_k + n and
+// consecutive labelled corners g_k, g_k+1 one step apart proposes g_k+3 = g_k + n and
 // g_k+2 = g_k+1 + n, n the step rotated +90 degrees (the cell lies to the left of its
-// counter-clockwise edge). Proposals outside [0, max_u] x [0, max_v] are ignored (the cell
-// belongs to another face); a crossing proposed two different labels sets `conflict`.
+// counter-clockwise edge). A proposal is taken only when it fits what is known:
+//   - both new labels inside [0, max_u] x [0, max_v] (else the cell belongs to another face);
+//   - neither corner already labelled otherwise;
+//   - each new corner within 0.3 steps (in label space, through local_homography of the
+//     labelled crossings within two steps) of their proposed labels.
+//     A cell merged with its neighbour over a line lost to blur, or a quadrilateral made of
+//     pieces of two faces, has a corner a whole step off and is passed over instead of
+//     labelling a crossing wrongly; its crossings are then reached through other cells.
+//     A cell whose neighbourhood is not labelled enough to check it waits for a later sweep.
+// Never sets `conflict` (the cube's hand-over between faces does).
 void propagate_labels(const CellGraph &graph, FaceLabels &labels, int max_u, int max_v);
 
 } // namespace zc

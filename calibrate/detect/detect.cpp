@@ -1,5 +1,6 @@
 #include "detect/detect.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -91,8 +92,13 @@ bool labels_consistent(const CellGraph &g, const FaceLabels &f)
 // Fits every labelled crossing of one face that is a control point, in two passes: first
 // the crossings seen by all four cells (their start, the mean of the cells' corners, is
 // within ~1 px), then the others (at the target's border the corners are up to a line width
-// off): those start from, and must land near, the position predicted by a homography of
-// the fitted crossings within two steps (label space), when there are four of them.
+// off), which start from the position predicted by the homography of the fitted crossings
+// within two steps (label space). Every fit is kept only when it lands within 0.3 steps, in
+// label space, of its label as seen through the homography of its neighbours within two
+// steps (itself left out: the detected crossings in the first pass, the fitted ones in the
+// second): a crossing given a wrong label is a whole step off its neighbours' prediction,
+// so this is what keeps a labelling error, or a fit caught by a neighbouring line, from
+// becoming a misidentified point. A point with too few neighbours to check is rejected.
 void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &g, const FaceLabels &labels,
               const std::string &name, const DetectOptions &opt, std::map<int, Observation> &found, Detection &det)
 {
@@ -111,7 +117,9 @@ void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &
         pc.corners += g.corner_count[kv.first];
         pc.scale = std::min(pc.scale, scale[kv.first]);
     }
-    std::map<std::pair<int, int>, cv::Point2d> fitted; // label -> fitted centre
+    LabelPositions detected, fitted; // label -> detected crossing / fitted centre
+    for (const auto &[label, pc] : parts)
+        detected[label] = pc.sum / pc.n;
     for (int pass = 0; pass < 2; pass++)
         for (const auto &[label, pc] : parts) {
             if ((pass == 0) != (pc.corners >= 4))
@@ -122,26 +130,11 @@ void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &
             int k = t.find(id);
             if (k < 0)
                 continue; // an edge or border crossing, not a control point
+            const cv::Point l(label.first, label.second);
+            cv::Mat H = local_homography(pass == 0 ? detected : fitted, l);
             cv::Point2d start = pc.sum / pc.n;
-            double allowed = std::max(1.5, 0.1 * pc.scale);
-            bool predicted = pass == 0;
-            if (pass == 1) {
-                std::vector<cv::Point2d> uv, xy;
-                for (const auto &[l2, p2] : fitted)
-                    if (std::abs(l2.first - label.first) <= 2 && std::abs(l2.second - label.second) <= 2) {
-                        uv.emplace_back(l2.first, l2.second);
-                        xy.push_back(p2);
-                    }
-                if (uv.size() >= 4) {
-                    cv::Mat H = cv::findHomography(uv, xy, 0);
-                    if (!H.empty()) {
-                        std::vector<cv::Point2d> in{cv::Point2d(label.first, label.second)}, out;
-                        cv::perspectiveTransform(in, out, H);
-                        start = out[0];
-                        predicted = true;
-                    }
-                }
-            }
+            if (pass == 1 && !H.empty())
+                start = label_to_image(H, l);
             Observation o;
             o.image = name;
             o.point = id;
@@ -150,25 +143,28 @@ void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &
             o.Z = t.points[k].X[2];
             o.x = start.x;
             o.y = start.y;
-            if (opt.refine) {
+            const char *why = H.empty() ? "no labelled neighbours to check it" : nullptr;
+            CrossFit f;
+            if (!why && opt.refine) {
                 CrossFitOptions fo = opt.fit;
                 fo.half_window = std::min(fo.half_window, std::max(4, static_cast<int>(0.8 * pc.scale - 1)));
-                CrossFit f = fit_cross(image, start.x, start.y, fo);
-                // Accepted near the (predicted) crossing, with a sigma a cross fit reaches
-                // (0.002-0.1 px; a window holding other lines or a fold: 0.3 px and more).
-                bool near = predicted && std::hypot(f.x - start.x, f.y - start.y) <= allowed;
-                if (!f.ok || !near || f.sigma > 0.25) {
-                    det.rejected.push_back(start);
-                    det.rejected_why.push_back(id + ": " + (!f.ok ? f.why : !predicted ? "no fitted neighbours to check it"
-                                                                   : !near ? "fit far from the crossing"
-                                                                           : "fit too uncertain"));
-                    continue;
-                }
+                f = fit_cross(image, start.x, start.y, fo);
+                // Accepted near the crossing, with a sigma a cross fit reaches (0.002-0.1 px;
+                // a window holding other lines or a fold: 0.3 px and more).
+                bool near = std::hypot(f.x - start.x, f.y - start.y) <= std::max(1.5, 0.1 * pc.scale);
+                why = !f.ok ? f.why.c_str() : !near ? "fit far from the crossing" : f.sigma > 0.25 ? "fit too uncertain" : nullptr;
                 o.x = f.x;
                 o.y = f.y;
                 o.sigma = std::max(f.sigma, 1e-6);
-                fitted[label] = cv::Point2d(f.x, f.y);
             }
+            if (!why && cv::norm(image_to_label(H, cv::Point2d(o.x, o.y)) - cv::Point2d(l.x, l.y)) > 0.3)
+                why = "off its neighbours' grid";
+            if (why) {
+                det.rejected.push_back(start);
+                det.rejected_why.push_back(id + ": " + why);
+                continue;
+            }
+            fitted[label] = cv::Point2d(o.x, o.y);
             found[k] = o;
         }
 }
@@ -209,6 +205,95 @@ void detect_grid(const cv::Mat &image, const cv::Mat &grey, const Target &t, con
     fit_face(image, t, 0, g, labels, name, opt, found, det);
 }
 
+// One face's cell at the central point J is sometimes not found (bounded there by the
+// half-width edge lines, its corner at J is the most rounded by the blur) while its
+// neighbours on that face are. J then keeps two cells, A and B, on both sides of their
+// shared edge, and the lost cell's other corners are still there: A's and B's other
+// neighbours of J, e1 and e2, and the crossing Q next to e1 or e2 through cells not at J
+// (that face's cells along the two edges) where the parallelogram J, e1, e2 puts it. The
+// cell (J, e1, Q, e2) is restored when it is a convex quadrilateral and e1, e2 and Q are
+// each a corner of at least two found cells (real crossings of that face: around a second
+// oblique face, poorly clustered single corners could otherwise complete a false junction). On the target's
+// straight outline, where two cells also share an edge at one crossing, e1 and e2 lie on
+// opposite sides of J along the outline and the parallelogram's fourth corner is J's
+// mirror inside the cells, no crossing; so nothing is made up there.
+void restore_lost_junction_cell(CellGraph &g, std::vector<std::vector<int>> &cells_at)
+{
+    auto corner = [&](int c, int x) {
+        for (int k = 0; k < 4; k++)
+            if (g.cells[c][k] == x)
+                return k;
+        return -1;
+    };
+    std::vector<std::array<int, 4>> found;
+    for (size_t x = 0; x < g.crossings.size(); x++) {
+        if (cells_at[x].size() != 2)
+            continue;
+        const int X = static_cast<int>(x), A = cells_at[x][0], B = cells_at[x][1];
+        const int ka = corner(A, X), kb = corner(B, X);
+        // counter-clockwise cells on both sides of the shared edge: the corner after J in
+        // one is the corner before J in the other
+        int e1, e2;
+        if (g.cells[A][(ka + 1) % 4] == g.cells[B][(kb + 3) % 4]) {
+            e1 = g.cells[A][(ka + 3) % 4];
+            e2 = g.cells[B][(kb + 1) % 4];
+        } else if (g.cells[A][(ka + 3) % 4] == g.cells[B][(kb + 1) % 4]) {
+            e1 = g.cells[A][(ka + 1) % 4];
+            e2 = g.cells[B][(kb + 3) % 4];
+        } else {
+            continue;
+        }
+        auto next_to = [&](int e) {
+            std::set<int> out;
+            for (int c : cells_at[e]) {
+                if (corner(c, X) >= 0)
+                    continue;
+                int k = corner(c, e);
+                out.insert(g.cells[c][(k + 1) % 4]);
+                out.insert(g.cells[c][(k + 3) % 4]);
+            }
+            return out;
+        };
+        // Q: next to e1 or e2 (the lost cell's neighbour on one side may be lost too) and
+        // where the parallelogram on J, e1, e2 puts it, within 0.35 of its shorter side
+        std::set<int> next = next_to(e1), n2 = next_to(e2);
+        next.insert(n2.begin(), n2.end());
+        const cv::Point2d pj = g.crossings[X], p1 = g.crossings[e1], p2 = g.crossings[e2];
+        const double tol = 0.35 * std::min(cv::norm(p1 - pj), cv::norm(p2 - pj));
+        std::vector<int> common;
+        for (int q : next)
+            if (q != X && q != e1 && q != e2 && cv::norm(g.crossings[q] - (p1 + p2 - pj)) < tol &&
+                g.corner_count[q] >= 2 && g.corner_count[e1] >= 2 && g.corner_count[e2] >= 2)
+                common.push_back(q);
+        if (common.size() != 1)
+            continue;
+        std::array<int, 4> cell = {X, e1, common[0], e2};
+        double cross[4];
+        for (int k = 0; k < 4; k++) {
+            cv::Point2d u = g.crossings[cell[(k + 1) % 4]] - g.crossings[cell[k]],
+                        v = g.crossings[cell[(k + 2) % 4]] - g.crossings[cell[(k + 1) % 4]];
+            cross[k] = u.x * v.y - u.y * v.x;
+        }
+        bool ccw = cross[0] > 0 && cross[1] > 0 && cross[2] > 0 && cross[3] > 0;
+        bool cw = cross[0] < 0 && cross[1] < 0 && cross[2] < 0 && cross[3] < 0;
+        if (!ccw && !cw)
+            continue;
+        if (cw)
+            std::swap(cell[1], cell[3]);
+        found.push_back(cell);
+    }
+    // Only a single, unambiguous one: around a second face seen obliquely, unclustered
+    // corners make other two-cell crossings that could be completed into a false junction.
+    if (found.size() != 1)
+        return;
+    g.cells.push_back(found[0]);
+    g.has_hole.push_back(false);
+    for (int k = 0; k < 4; k++) {
+        cells_at[found[0][k]].push_back(static_cast<int>(g.cells.size() - 1));
+        g.corner_count[found[0][k]]++;
+    }
+}
+
 void detect_cube(const cv::Mat &image, const cv::Mat &grey, const Target &t, const std::string &name,
                  const DetectOptions &opt, std::map<int, Observation> &found, Detection &det)
 {
@@ -228,30 +313,40 @@ void detect_cube(const cv::Mat &image, const cv::Mat &grey, const Target &t, con
         return false;
     };
     const cv::Point2d centre((grey.cols - 1) / 2.0, (grey.rows - 1) / 2.0);
+    // The central point: a crossing of three cells that pairwise share a second crossing
+    // (the first crossing along each edge), the one nearest the image centre; when there
+    // is none, once more after restore_lost_junction_cell. A face seen so obliquely that
+    // all its cells near J are lost leaves two cells there, as on the outline of the
+    // target and around lost cells inside a face: the central point is then not told apart
+    // safely from those (tried: the sector left by the lost face, under 180 degrees,
+    // overlaps the straight outline's once corners are off by a pixel), so the image is
+    // reported as "no target found" rather than risk a wrong identification.
     int J = -1;
-    int edge[3] = {-1, -1, -1}; // crossings along the three edges, in the order of cells (0,1), (1,2), (2,0)
-    std::vector<int> jcells;
-    double best = 1e30;
-    for (size_t x = 0; x < g.crossings.size(); x++) {
-        if (cells_at[x].size() != 3)
-            continue;
-        const std::vector<int> &cs = cells_at[x];
-        int e[3];
-        bool ok = true;
-        for (int p = 0; p < 3 && ok; p++) {
-            int a1 = -1, b1 = -2, a2 = -3, b2 = -4;
-            neighbours(cs[p], static_cast<int>(x), a1, b1);
-            neighbours(cs[(p + 1) % 3], static_cast<int>(x), a2, b2);
-            e[p] = (a1 == a2 || a1 == b2) ? a1 : ((b1 == a2 || b1 == b2) ? b1 : -1);
-            ok = e[p] >= 0;
-        }
-        double d = cv::norm(g.crossings[x] - centre);
-        if (ok && d < best) {
-            best = d;
-            J = static_cast<int>(x);
-            jcells = cs;
-            for (int p = 0; p < 3; p++)
-                edge[p] = e[p];
+    int edge[3] = {-1, -1, -1}; // the crossings next to J along the three edges
+    for (int attempt = 0; attempt < 2 && J < 0; attempt++) {
+        if (attempt == 1)
+            restore_lost_junction_cell(g, cells_at);
+        double best = 1e30;
+        for (size_t x = 0; x < g.crossings.size(); x++) {
+            if (cells_at[x].size() != 3)
+                continue;
+            const std::vector<int> &cs = cells_at[x];
+            int e[3];
+            bool ok = true;
+            for (int p = 0; p < 3 && ok; p++) {
+                int a1 = -1, b1 = -2, a2 = -3, b2 = -4;
+                neighbours(cs[p], static_cast<int>(x), a1, b1);
+                neighbours(cs[(p + 1) % 3], static_cast<int>(x), a2, b2);
+                e[p] = (a1 == a2 || a1 == b2) ? a1 : ((b1 == a2 || b1 == b2) ? b1 : -1);
+                ok = e[p] >= 0;
+            }
+            double d = cv::norm(g.crossings[x] - centre);
+            if (ok && d < best) {
+                best = d;
+                J = static_cast<int>(x);
+                for (int p = 0; p < 3; p++)
+                    edge[p] = e[p];
+            }
         }
     }
     if (J < 0)

@@ -1,5 +1,6 @@
 #include "detect/detect_bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -8,8 +9,19 @@
 
 namespace zc {
 
+double face_view_angle(const Target &t, int face, const Vec3 &X, const Camera &cam)
+{
+    const Face &f = t.faces[face];
+    const double N[3] = {f.U[1] * f.V[2] - f.U[2] * f.V[1], f.U[2] * f.V[0] - f.U[0] * f.V[2],
+                         f.U[0] * f.V[1] - f.U[1] * f.V[0]};
+    const double d[3] = {cam.pose.tx - X[0], cam.pose.ty - X[1], cam.pose.tz - X[2]};
+    double dot = N[0] * d[0] + N[1] * d[1] + N[2] * d[2];
+    double len = std::sqrt((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * (N[0] * N[0] + N[1] * N[1] + N[2] * N[2]));
+    return std::acos(std::clamp(dot / std::max(len, 1e-300), -1.0, 1.0)) * 180 / M_PI;
+}
+
 IdentificationStats run_identification(const Target &target, const SceneSpec &spec, const RenderOptions &opt,
-                                       int count, const DetectOptions &dopt)
+                                       int count, const DetectOptions &dopt, double max_face_angle)
 {
     IdentificationStats st;
     double se = 0, ms = 0;
@@ -19,8 +31,11 @@ IdentificationStats run_identification(const Target &target, const SceneSpec &sp
         for (const Observation &o : s.truth)
             truth[o.point] = o;
         std::map<std::string, bool> eligible;
-        for (const Observation &o : inside_windows(s.truth, s.camera, 15))
-            eligible[o.point] = true;
+        for (const Observation &o : inside_windows(s.truth, s.camera, 15)) {
+            const ControlPoint &p = target.points[target.find(o.point)];
+            if (face_view_angle(target, p.face, p.X, s.camera) <= max_face_angle)
+                eligible[o.point] = true;
+        }
         st.eligible += static_cast<int>(eligible.size());
         Detection det;
         auto t0 = std::chrono::steady_clock::now();

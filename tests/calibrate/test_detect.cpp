@@ -1,5 +1,6 @@
 // Detection and identification (detect/detect.h) on rendered images of every target kind,
 // scored against the renderer's ground truth, and every bad-image error.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -57,23 +58,43 @@ static void grid_identified_from_centre_dot(void **)
     expect_clean(run_identification(grid, spec, capture(), 6), 0.9);
 }
 
+// The measure: over >= 50 poses and zoom settings, >= 99 % of the control points
+// whose whole 31 x 31 window is in the image identified, none misidentified. Two zoom
+// settings (f 700 and 900 px, the camera 2.2 f away so the cube fills the same part of the
+// frame while perspective changes) x 25 poses within 0.3 rad of the cube's diagonal: its
+// faces are seen at 25-70 degrees from their normals, every point of all three faces
+// counted. Measured 100 % (f 700) and 99.99 % (f 900) over 60 poses each in bench_detect's
+// sweep; the bound 99 % is the issue's. Faces seen beyond ~68 degrees (cells under ~7 px
+// across at this scale) are reported in bench_detect, not claimed here.
 static void cube_identified_from_central_point(void **)
 {
     Target cube = make_target(TargetKind::cube, TargetParams{});
     SceneSpec spec;
-    // the frame size; cells of 15-25 px (a smaller image or focal length gives
-    // oblique faces' cells too thin to binarize at this blur)
+    // the frame size; cells of 15-25 px
     spec.width = 768;
     spec.height = 576;
-    spec.f = 700;
-    spec.distance = 2.2 * 700;
     spec.a1 = 0.02;
     spec.at = {150, 150, 150};
     spec.axis = {0.577350269, 0.577350269, 0.577350269};
     spec.max_tilt = 0.3;
     spec.max_roll = 0.3;
-    spec.seed = 9;
-    expect_clean(run_identification(cube, spec, capture(), 3), 0.95);
+    IdentificationStats all;
+    for (double f : {700.0, 900.0}) {
+        spec.f = f;
+        spec.distance = 2.2 * f;
+        spec.seed = f == 700 ? 9 : 10;
+        IdentificationStats s = run_identification(cube, spec, capture(), 25);
+        all.images += s.images;
+        all.images_failed += s.images_failed;
+        all.eligible += s.eligible;
+        all.identified += s.identified;
+        all.misidentified += s.misidentified;
+        all.rms = std::max(all.rms, s.rms);
+        if (all.first_failure.empty())
+            all.first_failure = s.first_failure;
+    }
+    assert_int_equal(all.images, 50);
+    expect_clean(all, 0.99);
 }
 
 static void opencv_kinds_identified_in_opencv_order(void **)
