@@ -1,20 +1,42 @@
-// zoomcal's adjustment against cv::calibrateCamera on identical synthetic observations, in the
-// same process: a 12 x 12 planar board and a three-plane object (a 12 x 12 grid whose three
-// 12 x 4 bands sit at depths 0, 100, 200 mm), 144 points per image, 0.2 px noise, m = 5, 20, 80
-// images, data without distortion. Two model settings:
+// zoomcal's adjustment against cv::calibrateCamera and mrcal's optimizer (mrcal_optimize, the
+// libmrcal-dev 2.2 C API) on identical synthetic observations, in the same process: a 12 x 12
+// planar board and a three-plane object (a 12 x 12 grid whose three 12 x 4 bands sit at
+// depths 0, 100, 200 mm), 144 points per image, 0.2 px noise, m = 5, 20, 80 images, data
+// without distortion. Two model settings:
 //   pinhole: zoomcal's distortion fixed at 0; OpenCV with K1-K3 fixed and zero tangential;
-//   5-term:  zoomcal a1, a2, a3, p1, p2 free (p3 fixed); OpenCV k1, k2, p1, p2, k3 free.
-// Printed: time (ns, best of the repeats, initial values included for both), the ratio,
-// rms (OpenCV's definition for both), and the error of fx, fy, x0, y0 against the truth.
-// OpenCV needs an initial camera matrix for a non-planar target (CALIB_USE_INTRINSIC_GUESS):
-// it is given the TRUE one there, an advantage zoomcal does not get (it starts from its DLT).
-// mrcal (the third peer) is not installed on this machine, so it is not run.
+//            mrcal LENSMODEL_PINHOLE;
+//   5-term:  zoomcal a1, a2, a3, p1, p2 free (p3 fixed); OpenCV k1, k2, p1, p2, k3 free;
+//            mrcal LENSMODEL_OPENCV5 (the same k1, k2, p1, p2, k3 as OpenCV).
+// Printed: time (ms, best of the repeats, initial values included for all three), the ratios
+// peer/zoomcal, rms (OpenCV's definition, sqrt of the mean over points of vx^2 + vy^2, for all
+// three), the rms differences in %, and the error of fx, fy, x0, y0 against the truth; after
+// each group the growth of time from m = 20 to m = 80.
+//
+// Starts: OpenCV needs an initial camera matrix for a non-planar target
+// (CALIB_USE_INTRINSIC_GUESS): it is given the TRUE one there, an advantage zoomcal does not
+// get (it starts from its DLT); on the board OpenCV seeds itself (Zhang). mrcal has no seeding
+// in its C API (mrcal's Python tools seed it): it starts from zoomcal's own initial values
+// (initial_values(), converted to OpenCV's convention by to_opencv()), computed inside its
+// timed region, so mrcal and zoomcal start from the same point at the same cost.
+// mrcal settings: regularization off and outlier rejection off (the least-squares problem is
+// then the same as ours and OpenCV's: every observation, weight 1); the board through mrcal's
+// chessboard interface (the planar 12 x 12 grid, spacing 40 mm, one frame per image, the
+// camera at the reference); the three-plane object, which is not a planar board, through its
+// point interface: 144 fixed points with known coordinates, one camera pose (extrinsics) per
+// image, one set of intrinsics.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <malloc.h>
+#include <map>
 #include <opencv2/calib3d.hpp>
+extern "C" {
+#include <mrcal/mrcal.h>
+}
 
 #include "adjust/initial.h"
+#include "adjust/opencv_export.h"
 #include "simulate/scenarios.h"
 
 using namespace zc;
@@ -33,6 +55,8 @@ static simulate::Target three_plane_object()
 
 struct Outcome {
     double ns = 0, rms = 0;
+    double init_ns = 0; // zoomcal: initial_values() alone, included in ns (and in mrcal's)
+    int iterations = 0; // zoomcal only
     double err[4] = {0, 0, 0, 0}; // fx, fy, x0, y0 minus truth, px
 };
 
@@ -54,10 +78,16 @@ static Outcome run_zoomcal(const Problem &p, const simulate::Camera &cam, bool d
     for (int rep = 0; rep < repeats; rep++) {
         double t0 = now_ns();
         Parameters init = initial_values(p, {cam.width, cam.height});
+        const double t1 = now_ns();
         r = adjust::adjust(p, init, opt);
-        o.ns = std::min(o.ns, now_ns() - t0);
+        const double t2 = now_ns();
+        if (t2 - t0 < o.ns) {
+            o.ns = t2 - t0;
+            o.init_ns = t1 - t0;
+        }
     }
     o.rms = r.statistics.rms;
+    o.iterations = r.iterations;
     o.err[0] = r.parameters.intrinsics(FX) - cam.intrinsics(FX);
     o.err[1] = r.parameters.intrinsics(FY) - cam.intrinsics(FY);
     o.err[2] = r.parameters.intrinsics(X0) - cam.intrinsics(X0);
@@ -65,10 +95,12 @@ static Outcome run_zoomcal(const Problem &p, const simulate::Camera &cam, bool d
     return o;
 }
 
-static Outcome run_opencv(const Problem &p, const simulate::Camera &cam, bool distortion, bool planar, int repeats)
+// OpenCV-convention object and image points of `p` (v = (H-1) - y).
+static void opencv_points(const Problem &p, const simulate::Camera &cam, std::vector<std::vector<cv::Point3f>> &obj,
+                          std::vector<std::vector<cv::Point2f>> &img)
 {
-    std::vector<std::vector<cv::Point3f>> obj;
-    std::vector<std::vector<cv::Point2f>> img;
+    obj.clear();
+    img.clear();
     for (const auto &im : p.images) {
         obj.emplace_back();
         img.emplace_back();
@@ -77,6 +109,13 @@ static Outcome run_opencv(const Problem &p, const simulate::Camera &cam, bool di
             img.back().emplace_back(float(pt.x(0)), float((cam.height - 1) - pt.x(1)));
         }
     }
+}
+
+static Outcome run_opencv(const Problem &p, const simulate::Camera &cam, bool distortion, bool planar, int repeats)
+{
+    std::vector<std::vector<cv::Point3f>> obj;
+    std::vector<std::vector<cv::Point2f>> img;
+    opencv_points(p, cam, obj, img);
     int flags = distortion ? 0 : (cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST);
     if (!planar)
         flags |= cv::CALIB_USE_INTRINSIC_GUESS;
@@ -99,8 +138,171 @@ static Outcome run_opencv(const Problem &p, const simulate::Camera &cam, bool di
     return o;
 }
 
+static mrcal_point3_t point3(const Eigen::Vector3d &v)
+{
+    mrcal_point3_t q;
+    q.x = v(0);
+    q.y = v(1);
+    q.z = v(2);
+    return q;
+}
+
+// mrcal_optimize on the observations of `p`, from zoomcal's initial values (see the header).
+// planar: the chessboard interface (board point (i, j) at (i, j) x spacing in the board
+// frame, ours at ((i - 5.5), (j - 5.5)) x spacing); else the point interface.
+static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool distortion, bool planar, int repeats)
+{
+    constexpr int kGrid = 12;
+    constexpr double kSpacing = 40;
+    const int m = int(p.images.size());
+    mrcal_lensmodel_t model;
+    model.type = distortion ? MRCAL_LENSMODEL_OPENCV5 : MRCAL_LENSMODEL_PINHOLE;
+    const int nparams = mrcal_lensmodel_num_params(&model);
+    mrcal_problem_selections_t sel;
+    sel.do_optimize_intrinsics_core = true;
+    sel.do_optimize_intrinsics_distortions = distortion;
+    sel.do_optimize_extrinsics = !planar;
+    sel.do_optimize_frames = planar;
+    sel.do_optimize_calobject_warp = false;
+    sel.do_apply_regularization = false;
+    sel.do_apply_outlier_rejection = false;
+    mrcal_problem_constants_t constants;
+    constants.point_min_range = 1;   // mm; the camera is 1.1-1.5 m from every point
+    constants.point_max_range = 1e5; // so mrcal's range penalty never acts
+    const int imagersize[2] = {cam.width, cam.height};
+
+    // Observations (not timed: the input, as for the two others).
+    std::vector<mrcal_point3_t> pool;          // board: m x 12 x 12, z = weight (< 0: absent)
+    std::vector<mrcal_observation_board_t> ob; // board: one per image
+    std::vector<mrcal_observation_point_t> op; // points: one per observed point
+    std::vector<mrcal_point3_t> points;        // points: the object, all fixed
+    std::map<std::string, int> point_index;
+    if (planar) {
+        mrcal_point3_t absent;
+        absent.x = absent.y = 0;
+        absent.z = -1;
+        pool.assign(size_t(m) * kGrid * kGrid, absent);
+        for (int j = 0; j < m; j++) {
+            mrcal_observation_board_t o;
+            o.icam.intrinsics = 0;
+            o.icam.extrinsics = -1;
+            o.iframe = j;
+            ob.push_back(o);
+            for (const auto &pt : p.images[j].points) {
+                const long ci = std::lround(pt.X(0) / kSpacing + 0.5 * (kGrid - 1));
+                const long ri = std::lround(pt.X(1) / kSpacing + 0.5 * (kGrid - 1));
+                mrcal_point3_t &q = pool[(size_t(j) * kGrid + ri) * kGrid + ci];
+                q.x = pt.x(0);
+                q.y = (cam.height - 1) - pt.x(1);
+                q.z = pt.weight;
+            }
+        }
+    } else {
+        for (int j = 0; j < m; j++)
+            for (const auto &pt : p.images[j].points) {
+                auto it = point_index.find(pt.point);
+                if (it == point_index.end()) {
+                    it = point_index.emplace(pt.point, int(points.size())).first;
+                    points.push_back(point3(pt.X));
+                }
+                mrcal_observation_point_t o;
+                o.icam.intrinsics = 0;
+                o.icam.extrinsics = j;
+                o.i_point = it->second;
+                o.px.x = pt.x(0);
+                o.px.y = (cam.height - 1) - pt.x(1);
+                o.px.z = pt.weight;
+                op.push_back(o);
+            }
+    }
+
+    Outcome o;
+    o.ns = 1e300;
+    std::vector<double> intrinsics(nparams);
+    std::vector<mrcal_pose_t> poses(m);
+    std::vector<mrcal_point3_t> pts;
+    std::vector<mrcal_point3_t> pool_run;
+    for (int rep = 0; rep < repeats; rep++) {
+        pts = points;
+        pool_run = pool;
+        double t0 = now_ns();
+        const Parameters init = initial_values(p, {cam.width, cam.height});
+        const OpenCvModel cv0 = to_opencv(init, p.r0, {cam.width, cam.height}, 2);
+        std::fill(intrinsics.begin(), intrinsics.end(), 0.0);
+        intrinsics[0] = cv0.camera_matrix(0, 0);
+        intrinsics[1] = cv0.camera_matrix(1, 1);
+        intrinsics[2] = cv0.camera_matrix(0, 2);
+        intrinsics[3] = cv0.camera_matrix(1, 2);
+        for (int j = 0; j < m; j++) {
+            Eigen::Vector3d t = cv0.tvecs[j];
+            if (planar) { // move the frame's origin to board point (0, 0)
+                const double a = cv0.rvecs[j].norm();
+                const Eigen::Matrix3d R =
+                    a > 0 ? Eigen::AngleAxisd(a, cv0.rvecs[j] / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
+                t += R * Eigen::Vector3d(-0.5 * (kGrid - 1) * kSpacing, -0.5 * (kGrid - 1) * kSpacing, 0);
+            }
+            poses[j].r = point3(cv0.rvecs[j]);
+            poses[j].t = point3(t);
+        }
+        mrcal_stats_t st = mrcal_optimize(
+            nullptr, 0, nullptr, 0, intrinsics.data(), planar ? nullptr : poses.data(), planar ? poses.data() : nullptr,
+            planar ? nullptr : pts.data(), nullptr, 1, planar ? 0 : m, planar ? m : 0, planar ? 0 : int(pts.size()),
+            planar ? 0 : int(pts.size()), planar ? ob.data() : nullptr, planar ? nullptr : op.data(),
+            planar ? m : 0, planar ? 0 : int(op.size()), planar ? pool_run.data() : nullptr, &model, imagersize, sel,
+            &constants, kSpacing, kGrid, kGrid, false, false);
+        o.ns = std::min(o.ns, now_ns() - t0);
+        o.rms = st.rms_reproj_error__pixels;
+        if (!(o.rms >= 0) || st.Noutliers != 0)
+            std::fprintf(stderr, "mrcal: rms %g, %d outliers\n", o.rms, st.Noutliers);
+    }
+    // rms recomputed by cv::projectPoints from mrcal's solution: the definition is the same
+    // for all three (sqrt of the mean over points of vx^2 + vy^2).
+    std::vector<std::vector<cv::Point3f>> obj;
+    std::vector<std::vector<cv::Point2f>> img;
+    opencv_points(p, cam, obj, img);
+    cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics[0], 0, intrinsics[2], 0, intrinsics[1], intrinsics[3], 0, 0, 1);
+    cv::Mat dist = cv::Mat::zeros(1, 5, CV_64F);
+    for (int k = 4; k < nparams; k++)
+        dist.at<double>(0, k - 4) = intrinsics[k];
+    double sum = 0;
+    int count = 0;
+    for (int j = 0; j < m; j++) {
+        cv::Vec3d rv(poses[j].r.x, poses[j].r.y, poses[j].r.z), tv(poses[j].t.x, poses[j].t.y, poses[j].t.z);
+        if (planar) { // frames_toref: board (0, 0) origin back to ours
+            cv::Matx33d R;
+            cv::Rodrigues(rv, R);
+            tv += R * cv::Vec3d(0.5 * (kGrid - 1) * kSpacing, 0.5 * (kGrid - 1) * kSpacing, 0);
+        }
+        std::vector<cv::Point2f> proj;
+        cv::projectPoints(obj[j], rv, tv, K, dist, proj);
+        for (size_t k = 0; k < proj.size(); k++) {
+            const double dx = double(proj[k].x) - img[j][k].x, dy = double(proj[k].y) - img[j][k].y;
+            sum += dx * dx + dy * dy;
+            count++;
+        }
+    }
+    // mrcal's own figure is per measurement: 2 per board point, 3 per point observation (x, y
+    // and the range penalty, zero here), so sqrt(2) or sqrt(3) times it is the same rms.
+    const double rms_check = std::sqrt(sum / count), per_point = o.rms * std::sqrt(planar ? 2.0 : 3.0);
+    if (std::fabs(rms_check - per_point) > 1e-4 * rms_check)
+        std::fprintf(stderr, "mrcal: its rms %.6f x sqrt(%d) but reprojection gives %.6f\n", o.rms, planar ? 2 : 3,
+                     rms_check);
+    o.rms = rms_check;
+    o.err[0] = intrinsics[0] - cam.intrinsics(FX);
+    o.err[1] = intrinsics[1] - cam.intrinsics(FY);
+    o.err[2] = intrinsics[2] - cam.intrinsics(X0);
+    o.err[3] = ((cam.height - 1) - intrinsics[3]) - cam.intrinsics(Y0);
+    return o;
+}
+
 int main()
 {
+    // Large blocks come from the heap and stay there: without this, glibc returns mrcal's
+    // per-call multi-megabyte buffers to the kernel (mmap), and each call pays the page
+    // faults of fresh ones, which doubles to triples its time here. With it every peer reuses
+    // warm memory from one repeat to the next (the best case for all three).
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     simulate::Camera cam;
     cam.intrinsics.setZero();
     cam.intrinsics(X0) = 352;
@@ -108,11 +310,16 @@ int main()
     cam.intrinsics(FX) = 1000;
     cam.intrinsics(FY) = 1002;
     cam.width = cam.height = 700;
-    std::printf("%-12s %-8s %3s %13s %13s %7s %9s %9s %7s  %-26s %-26s\n", "target", "model", "m", "zoomcal ns",
-                "opencv ns", "ratio", "rms zc", "rms cv", "rms %", "zoomcal err fx fy x0 y0", "opencv err fx fy x0 y0");
+    std::printf("times in ms (best of 3 at m = 5, 20; of 2 at m = 80, OpenCV once there); rms in px; "
+                "d%% = (peer - zoomcal) / zoomcal; err = estimate - truth, px;\n"
+                "it = zoomcal's iterations; init = zoomcal's initial values, included in zoomcal's and mrcal's time\n");
+    std::printf("%-11s %-7s %3s %4s %6s %9s %9s %9s %6s %6s %8s %8s %8s %7s %7s  %-23s %-23s %-23s\n", "target", "model",
+                "m", "it", "init", "zoomcal", "opencv", "mrcal", "cv/zc", "mr/zc", "rms zc", "rms cv", "rms mr", "cv d%",
+                "mr d%", "zoomcal err fx fy x0 y0", "opencv err", "mrcal err");
     for (int planar = 1; planar >= 0; planar--) {
         simulate::Target target = planar ? simulate::shifted_planes(12, 12, 40, 1, 0) : three_plane_object();
-        for (int distortion = 0; distortion <= 1; distortion++)
+        for (int distortion = 0; distortion <= 1; distortion++) {
+            double t20[3] = {0, 0, 0};
             for (int m : {5, 20, 80}) {
                 adjust::Pose base;
                 base << 0, 0, 1300, 0, 0, 0;
@@ -122,16 +329,32 @@ int main()
                     poses[0] = simulate::look_at(Eigen::Vector3d(300, 0, 1250), Eigen::Vector3d(0, 0, 0), 0.05);
                 std::mt19937_64 rng(42 + m);
                 Problem p = simulate::observe(target, cam, poses, 0.2, false, rng);
-                const int repeats = m >= 80 ? 1 : 3;
+                for (const auto &im : p.images)
+                    if (im.points.size() != 144)
+                        std::fprintf(stderr, "warning: image %s sees %zu of the 144 points\n", im.name.c_str(),
+                                     im.points.size());
+                const int repeats = m >= 80 ? 2 : 3;
                 Outcome z = run_zoomcal(p, cam, distortion, repeats);
-                Outcome c = run_opencv(p, cam, distortion, planar, repeats);
-                std::printf("%-12s %-8s %3d %13.0f %13.0f %7.1f %9.5f %9.5f %7.3f  %6.3f %6.3f %6.3f %6.3f  %6.3f %6.3f "
-                            "%6.3f %6.3f\n",
-                            planar ? "board12x12" : "three-plane", distortion ? "5-term" : "pinhole", m, z.ns, c.ns,
-                            c.ns / z.ns, z.rms, c.rms, 100 * (z.rms - c.rms) / c.rms, z.err[0], z.err[1], z.err[2],
-                            z.err[3], c.err[0], c.err[1], c.err[2], c.err[3]);
+                Outcome c = run_opencv(p, cam, distortion, planar, m >= 80 ? 1 : repeats);
+                Outcome r = run_mrcal(p, cam, distortion, planar, repeats);
+                std::printf("%-11s %-7s %3d %4d %6.2f %9.2f %9.2f %9.2f %6.1f %6.2f %8.5f %8.5f %8.5f %7.3f %7.3f  "
+                            "%5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f\n",
+                            planar ? "board12x12" : "three-plane", distortion ? "5-term" : "pinhole", m, z.iterations,
+                            z.init_ns * 1e-6, z.ns * 1e-6, c.ns * 1e-6, r.ns * 1e-6, c.ns / z.ns, r.ns / z.ns, z.rms, c.rms, r.rms,
+                            100 * (c.rms - z.rms) / z.rms, 100 * (r.rms - z.rms) / z.rms, z.err[0], z.err[1], z.err[2],
+                            z.err[3], c.err[0], c.err[1], c.err[2], c.err[3], r.err[0], r.err[1], r.err[2], r.err[3]);
+                if (m == 20) {
+                    t20[0] = z.ns;
+                    t20[1] = c.ns;
+                    t20[2] = r.ns;
+                } else if (m == 80) {
+                    std::printf("%-11s %-7s time(m=80)/time(m=20) (linear: 4): zoomcal %.1f, opencv %.1f, mrcal %.1f\n",
+                                planar ? "board12x12" : "three-plane", distortion ? "5-term" : "pinhole",
+                                z.ns / t20[0], c.ns / t20[1], r.ns / t20[2]);
+                }
                 std::fflush(stdout);
             }
+        }
     }
     return 0;
 }

@@ -55,17 +55,31 @@ struct EvalFailure {
 
 // Cost (and, with `normal`, the normal equations) at `params`. Returns false on the first
 // point the model cannot evaluate (behind the camera, invalid intrinsics).
+//
+// The normal equations are accumulated per image: the weighted Jacobian rows of the image's
+// points and their residuals, sqrt(w) [A_i A_e v] (2n x 17), are stacked and the image's
+// 16 x 16 block of A'WA and its gradient A'Wv come out of one symmetric rank-2n update of
+// the 17 x 17 product (one cache-friendly kernel instead of 10 x 10, 10 x 6 and 6 x 6 outer
+// products per point). The stack is allocated once per evaluation at the size of the
+// largest image.
 bool evaluate(const Problem &problem, const Parameters &params,
               NormalSystem *normal, double *cost, EvalFailure *failure)
 {
+    constexpr int kBlock = kIntrinsics + kExtrinsics;
+    using Stack = Eigen::Matrix<double, Eigen::Dynamic, kBlock + 1>;
     const size_t m = problem.images.size();
     const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
+    Stack J;
     if (normal) {
+        size_t largest = 0;
+        for (const Image &im : problem.images)
+            largest = std::max(largest, im.points.size());
+        J.resize(Eigen::Index(2 * largest), kBlock + 1);
         normal->U.setZero();
         normal->bi.setZero();
-        normal->V.assign(m, Mat6::Zero());
-        normal->W.assign(m, Mat10x6::Zero());
-        normal->be.assign(m, Vec6::Zero());
+        normal->V.resize(m);
+        normal->W.resize(m);
+        normal->be.resize(m);
     }
     double total = 0;
     Eigen::Vector2d v;
@@ -78,6 +92,7 @@ bool evaluate(const Problem &problem, const Parameters &params,
             *failure = {nullptr, j, st};
             return false;
         }
+        Eigen::Index row = 0;
         for (const ImagePoint &pt : problem.images[j].points) {
             st = collinearity(in, frame, pt.X, pt.x, &v, normal ? &Ji : nullptr, normal ? &Je : nullptr);
             if (st != ZC_OK) {
@@ -86,13 +101,24 @@ bool evaluate(const Problem &problem, const Parameters &params,
             }
             total += pt.weight * v.squaredNorm();
             if (normal) {
-                const Jacobian2x10 wJi = pt.weight * Ji;
-                normal->U.noalias() += wJi.transpose() * Ji;
-                normal->W[j].noalias() += wJi.transpose() * Je;
-                normal->V[j].noalias() += pt.weight * Je.transpose() * Je;
-                normal->bi.noalias() -= wJi.transpose() * v;
-                normal->be[j].noalias() -= pt.weight * Je.transpose() * v;
+                const double sw = std::sqrt(pt.weight);
+                J.block<2, kIntrinsics>(row, 0) = sw * Ji;
+                J.block<2, kExtrinsics>(row, kIntrinsics) = sw * Je;
+                J.block<2, 1>(row, kBlock) = sw * v;
+                row += 2;
             }
+        }
+        if (normal) {
+            // Lower triangle of [A v]' W [A v]: A'WA in the top-left 16 x 16, v'WA in row 16.
+            Eigen::Matrix<double, kBlock + 1, kBlock + 1> L = Eigen::Matrix<double, kBlock + 1, kBlock + 1>::Zero();
+            L.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+            const Eigen::Matrix<double, kBlock, kBlock> H =
+                L.topLeftCorner<kBlock, kBlock>().selfadjointView<Eigen::Lower>();
+            normal->U += H.topLeftCorner<kIntrinsics, kIntrinsics>();
+            normal->W[j] = H.topRightCorner<kIntrinsics, kExtrinsics>();
+            normal->V[j] = H.bottomRightCorner<kExtrinsics, kExtrinsics>();
+            normal->bi -= L.block<1, kIntrinsics>(kBlock, 0).transpose();
+            normal->be[j] = -L.block<1, kExtrinsics>(kBlock, kIntrinsics).transpose();
         }
     }
     if (!std::isfinite(total)) {
@@ -168,24 +194,28 @@ std::vector<Eigen::Matrix<double, Dim, 1>> null_directions(const Eigen::Matrix<d
                                                            const Eigen::Matrix<bool, Dim, 1> &fixed,
                                                            double threshold, double *smallest)
 {
-    std::vector<int> idx;
-    for (int k = 0; k < Dim; k++)
-        if (!fixed(k))
-            idx.push_back(k);
+    // Fixed rows and columns are replaced by a diagonal Dim + 1, above every eigenvalue of a
+    // unit-diagonal positive semi-definite Dim x Dim matrix: the eigen-decomposition is then
+    // that of the free part (fixed size, no allocation) with its eigenvectors zero at fixed
+    // parameters, and the fixed parameters' eigenvalues come last.
     std::vector<Eigen::Matrix<double, Dim, 1>> out;
     *smallest = 1;
-    if (idx.empty())
+    if (fixed.all())
         return out;
-    Eigen::MatrixXd sub(idx.size(), idx.size());
-    for (size_t a = 0; a < idx.size(); a++)
-        for (size_t b = 0; b < idx.size(); b++)
-            sub(a, b) = M(idx[a], idx[b]);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sub);
+    Eigen::Matrix<double, Dim, Dim> A = M;
+    for (int k = 0; k < Dim; k++)
+        if (fixed(k)) {
+            A.row(k).setZero();
+            A.col(k).setZero();
+            A(k, k) = Dim + 1;
+        }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Dim, Dim>> es(A);
     *smallest = es.eigenvalues()(0);
-    for (Eigen::Index e = 0; e < es.eigenvalues().size() && es.eigenvalues()(e) < threshold; e++) {
-        Eigen::Matrix<double, Dim, 1> v = Eigen::Matrix<double, Dim, 1>::Zero();
-        for (size_t a = 0; a < idx.size(); a++)
-            v(idx[a]) = es.eigenvectors()(a, e);
+    for (int e = 0; e < Dim && es.eigenvalues()(e) < threshold; e++) {
+        Eigen::Matrix<double, Dim, 1> v = es.eigenvectors().col(e);
+        for (int k = 0; k < Dim; k++)
+            if (fixed(k))
+                v(k) = 0;
         out.push_back(v);
     }
     return out;
@@ -320,20 +350,27 @@ struct Step {
     Intrinsics di;
     std::vector<Vec6> de;
     double max_scaled = 0;
+    double mahalanobis2 = 0; // d'N d (undamped N): the step in units of the parameters' cofactors
 };
 
-Step solve(const NormalSystem &n, const SchurSystem &s)
+// The step of the Schur system damped by `lambda` (the same lambda as schur()).
+Step solve(const NormalSystem &n, const SchurSystem &s, double lambda)
 {
     Step st;
     Intrinsics d = s.S.ldlt().solve(s.rhs);
     st.max_scaled = d.cwiseAbs().maxCoeff();
+    // (N + lambda I) d = b  =>  d'N d = d'b - lambda d'd (fixed parameters have d = 0).
+    double db = d.dot(n.bi), dd = d.squaredNorm();
     st.di = n.si.cwiseProduct(d);
     st.de.resize(n.V.size());
     for (size_t j = 0; j < n.V.size(); j++) {
         Vec6 e = s.Vinvb[j] - s.VinvWt[j] * d;
         st.max_scaled = std::max(st.max_scaled, e.cwiseAbs().maxCoeff());
+        db += e.dot(n.be[j]);
+        dd += e.squaredNorm();
         st.de[j] = n.se[j].cwiseProduct(e);
     }
+    st.mahalanobis2 = std::max(0.0, db - lambda * dd);
     return st;
 }
 
@@ -364,10 +401,12 @@ NormalSystem build_normal(const Problem &problem, const Parameters &params)
     return n;
 }
 
-void compute_statistics(const Problem &problem, const Options &options, Result *res)
+// `at_result`: the unscaled normal equations at res->parameters when the caller has them
+// (else they are rebuilt).
+void compute_statistics(const Problem &problem, const Options &options, const NormalSystem *at_result, Result *res)
 {
     const size_t m = problem.images.size();
-    NormalSystem n = build_normal(problem, res->parameters);
+    NormalSystem n = at_result ? *at_result : build_normal(problem, res->parameters);
     std::string unobserved = scale_system(problem, options, &n);
     SchurSystem s = checked_schur(problem, options, n, unobserved);
     Statistics &st = res->statistics;
@@ -550,22 +589,35 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
 {
     Result res;
     res.parameters = initial;
+    int redundancy = 0; // N - u > 0 (validate())
+    for (const Image &im : problem.images)
+        redundancy += 2 * int(im.points.size());
+    for (int k = 0; k < kIntrinsics; k++)
+        redundancy -= !options.fixed.intrinsics(k);
+    for (size_t j = 0; j < problem.images.size(); j++)
+        for (int k = 0; k < kExtrinsics; k++)
+            redundancy -= !options.fixed.pose_fixed(j, k);
     NormalSystem n = build_normal(problem, res.parameters);
+    bool n_scaled = false; // n is scaled in place by scale_system before each step
     double lambda = 0;
     for (res.iterations = 0; res.iterations < options.max_iterations;) {
         std::string unobserved = scale_system(problem, options, &n);
+        n_scaled = true;
         (void)checked_schur(problem, options, n, unobserved);
         res.iterations++;
         bool accepted = false;
         double trial = lambda;
         Step step;
         Parameters next;
+        NormalSystem candidate;
         for (;;) {
-            step = solve(n, schur(n, options, trial));
+            step = solve(n, schur(n, options, trial), trial);
             next = apply(res.parameters, step);
+            // The trial point's normal equations are built with its cost: a Gauss-Newton step
+            // is almost always accepted, and they are the next iteration's.
             double cost = std::numeric_limits<double>::infinity();
             EvalFailure f;
-            if (!evaluate(problem, next, nullptr, &cost, &f))
+            if (!evaluate(problem, next, &candidate, &cost, &f))
                 cost = std::numeric_limits<double>::infinity();
             if (cost < n.cost) {
                 accepted = true;
@@ -582,15 +634,22 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
             break;
         }
         res.parameters = next;
-        n = build_normal(problem, res.parameters);
-        if (step.max_scaled < options.step_tolerance) {
+        n = std::move(candidate);
+        n_scaled = false;
+        // Converged when the step is negligible in the scaled system, or when it moves every
+        // parameter by less than sigma_tolerance of its standard deviation: d'N d bounds
+        // (e'd)^2 / (e'N^-1 e) for every direction e, so |delta_i| <= sqrt(d'N d / sigma0^2)
+        // sigma_i, however large sigma_i is (a free principal point at the tele end).
+        const double sigma0_sq = n.cost / redundancy;
+        if (step.max_scaled < options.step_tolerance ||
+            step.mahalanobis2 <= options.sigma_tolerance * options.sigma_tolerance * sigma0_sq) {
             res.converged = true;
             break;
         }
     }
     res.cost = n.cost;
     if (options.statistics)
-        compute_statistics(problem, options, &res);
+        compute_statistics(problem, options, n_scaled ? nullptr : &n, &res);
     return res;
 }
 

@@ -59,6 +59,11 @@ struct Options {
     // Converged when a step changes no parameter by more than this, in units of the scaled
     // system (the parameter's effect on the weighted residuals, sqrt(N_ii) |delta_i|).
     double step_tolerance = 1e-9;
+    // Also converged when a step moves every parameter by less than this fraction of its
+    // standard deviation (d'N d <= tol^2 sigma0^2, sigma0 from the current cost): further
+    // steps are statistically meaningless, and a parameter the geometry determines poorly
+    // (huge sigma, a flat valley of the cost) is judged on its own scale.
+    double sigma_tolerance = 1e-3;
     // Smallest eigenvalue, relative to the unit diagonal, of a scaled block of the normal
     // matrix below which the parameters are refused as not separable.
     double singular_threshold = 1e-10;
