@@ -310,7 +310,7 @@ int main()
     cam.intrinsics(FX) = 1000;
     cam.intrinsics(FY) = 1002;
     cam.width = cam.height = 700;
-    std::printf("times in ms (best of 3 at m = 5, 20; of 2 at m = 80, OpenCV once there); rms in px; "
+    std::printf("times in ms (best of 5; OpenCV best of 3, once at m = 80); rms in px; "
                 "d%% = (peer - zoomcal) / zoomcal; err = estimate - truth, px;\n"
                 "it = zoomcal's iterations; init = zoomcal's initial values, included in zoomcal's and mrcal's time\n");
     std::printf("%-11s %-7s %3s %4s %6s %9s %9s %9s %6s %6s %8s %8s %8s %7s %7s  %-23s %-23s %-23s\n", "target", "model",
@@ -333,10 +333,11 @@ int main()
                     if (im.points.size() != 144)
                         std::fprintf(stderr, "warning: image %s sees %zu of the 144 points\n", im.name.c_str(),
                                      im.points.size());
-                const int repeats = m >= 80 ? 2 : 3;
-                Outcome z = run_zoomcal(p, cam, distortion, repeats);
-                Outcome c = run_opencv(p, cam, distortion, planar, m >= 80 ? 1 : repeats);
-                Outcome r = run_mrcal(p, cam, distortion, planar, repeats);
+                // The shared machine is noisy: best of 5 for the two fast ones; OpenCV takes
+                // seconds at m = 80, so once there (its ratio is large either way).
+                Outcome z = run_zoomcal(p, cam, distortion, 5);
+                Outcome c = run_opencv(p, cam, distortion, planar, m >= 80 ? 1 : 3);
+                Outcome r = run_mrcal(p, cam, distortion, planar, 5);
                 std::printf("%-11s %-7s %3d %4d %6.2f %9.2f %9.2f %9.2f %6.1f %6.2f %8.5f %8.5f %8.5f %7.3f %7.3f  "
                             "%5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f\n",
                             planar ? "board12x12" : "three-plane", distortion ? "5-term" : "pinhole", m, z.iterations,

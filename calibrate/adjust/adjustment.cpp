@@ -351,7 +351,20 @@ struct Step {
     std::vector<Vec6> de;
     double max_scaled = 0;
     double mahalanobis2 = 0; // d'N d (undamped N): the step in units of the parameters' cofactors
+    double descent = 0;      // d'b: minus half the derivative of the cost along d at d = 0
 };
+
+Step scaled_step(const Step &st, double a)
+{
+    Step out = st;
+    out.di *= a;
+    for (auto &e : out.de)
+        e *= a;
+    out.max_scaled *= a;
+    out.mahalanobis2 *= a * a;
+    out.descent *= a;
+    return out;
+}
 
 // The step of the Schur system damped by `lambda` (the same lambda as schur()).
 Step solve(const NormalSystem &n, const SchurSystem &s, double lambda)
@@ -371,6 +384,7 @@ Step solve(const NormalSystem &n, const SchurSystem &s, double lambda)
         st.de[j] = n.se[j].cwiseProduct(e);
     }
     st.mahalanobis2 = std::max(0.0, db - lambda * dd);
+    st.descent = db;
     return st;
 }
 
@@ -585,6 +599,41 @@ void validate(const Problem &problem, const Options &options)
 
 namespace {
 
+// The Gauss-Newton step `full` from `at` (cost f0) increased the cost. In an ill-conditioned,
+// curved valley its direction is still good but it is too long; Marquardt's damping would
+// instead shrink it most along the poorly determined directions, which are the valley, and
+// the iteration would creep. So shorter steps along the same direction first: each length
+// the minimum of the parabola through f0, the slope -2 d'b at 0 and the last cost, kept
+// within [0.1, 0.5] of the last length (f1: the cost at the full step, infinite when the
+// model cannot be evaluated there). True with *step, *next and *normal set when one
+// decreases the cost.
+bool backtrack(const Problem &problem, const Parameters &at, double f0, double f1, const Step &full, Step *step,
+               Parameters *next, NormalSystem *normal)
+{
+    double a = 1, fa = f1;
+    EvalFailure f;
+    for (int k = 0; k < 6; k++) {
+        const double c = std::isfinite(fa) ? (fa - f0 + 2 * a * full.descent) / (a * a) : 0;
+        double an = c > 0 ? full.descent / c : 0.5 * a;
+        an = std::min(0.5 * a, std::max(0.1 * a, an));
+        Step s = scaled_step(full, an);
+        Parameters p = apply(at, s);
+        NormalSystem ns;
+        double cost = std::numeric_limits<double>::infinity();
+        if (!evaluate(problem, p, &ns, &cost, &f))
+            cost = std::numeric_limits<double>::infinity();
+        if (cost < f0) {
+            *step = s;
+            *next = p;
+            *normal = std::move(ns);
+            return true;
+        }
+        a = an;
+        fa = cost;
+    }
+    return false;
+}
+
 Result gauss_newton(const Problem &problem, const Parameters &initial, const Options &options)
 {
     Result res;
@@ -620,8 +669,30 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
             if (!evaluate(problem, next, &candidate, &cost, &f))
                 cost = std::numeric_limits<double>::infinity();
             if (cost < n.cost) {
+                // Along d the cost is about the parabola f0 - 2 a d'b + c a^2 through f(1):
+                // its minimum a* = d'b / c. Gauss-Newton's a = 1 is right where the linear
+                // model holds; in a curved, ill-conditioned valley (a free principal point at
+                // long focal lengths) a* departs from 1 and steps at 1 zig-zag or creep.
+                const double c = cost - n.cost + 2 * step.descent;
+                const double a = c > 0 ? step.descent / c : 1;
+                if (std::fabs(a - 1) > 0.25 && a > 0 && a < 4) {
+                    Step sa = scaled_step(step, a);
+                    Parameters pa = apply(res.parameters, sa);
+                    NormalSystem na;
+                    double ca = std::numeric_limits<double>::infinity();
+                    if (evaluate(problem, pa, &na, &ca, &f) && ca < cost) {
+                        step = sa;
+                        next = pa;
+                        candidate = std::move(na);
+                        cost = ca;
+                    }
+                }
                 accepted = true;
                 lambda = trial < 1e-7 ? 0 : trial / 10;
+                break;
+            }
+            if (trial == 0 && backtrack(problem, res.parameters, n.cost, cost, step, &step, &next, &candidate)) {
+                accepted = true;
                 break;
             }
             trial = trial == 0 ? 1e-4 : trial * 10;

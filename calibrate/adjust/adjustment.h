@@ -2,8 +2,16 @@
 //
 // Unknowns: the ten intrinsics once and six extrinsics per image (parameters.h), any subset
 // fixed. Observations: pixels in o-xy with a weight each (1/sigma^2, or 1 when unknown).
-// Gauss-Newton on the normal equations of eq. 9-11, as the paper does, with Marquardt damping
-// (N_ii (1 + lambda)) only when a full step does not reduce the cost.
+// Gauss-Newton on the normal equations of eq. 9-11, as the paper does, with a line search
+// along the Gauss-Newton direction (the minimum of a parabola in the step length, when the
+// full step's cost says the model is off by more than 25 %, and backtracking when the full
+// step increases the cost), and Marquardt damping (N_ii (1 + lambda)) only when no length
+// of that direction reduces the cost. The line search is what makes an ill-conditioned,
+// curved problem converge: a free principal point at the tele end (fx 11000 px), where x0
+// trades against beta and y0 against alpha at |r| > 0.99; damping would shrink the step most
+// along exactly those poorly determined directions and the iteration would creep for
+// hundreds of steps. Convergence is judged against the parameters' own sigmas (Options),
+// so such a result stops at the minimum and reports its huge sigma and correlations.
 //
 // Block structure: the normal matrix is
 //     [ U    W_1 ... W_m ]        U   = sum A_i' W A_i            (10 x 10, intrinsics)
