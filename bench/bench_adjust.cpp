@@ -55,7 +55,7 @@ static simulate::Target three_plane_object()
 
 struct Outcome {
     double ns = 0, rms = 0;
-    double init_ns = 0; // zoomcal: initial_values() alone, included in ns (and in mrcal's)
+    double init_ns = 0; // initial_values() (and for mrcal the conversion to its convention), included in ns
     int iterations = 0; // zoomcal only
     double err[4] = {0, 0, 0, 0}; // fx, fy, x0, y0 minus truth, px
 };
@@ -244,13 +244,18 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
             poses[j].r = point3(cv0.rvecs[j]);
             poses[j].t = point3(t);
         }
+        const double t1 = now_ns();
         mrcal_stats_t st = mrcal_optimize(
             nullptr, 0, nullptr, 0, intrinsics.data(), planar ? nullptr : poses.data(), planar ? poses.data() : nullptr,
             planar ? nullptr : pts.data(), nullptr, 1, planar ? 0 : m, planar ? m : 0, planar ? 0 : int(pts.size()),
             planar ? 0 : int(pts.size()), planar ? ob.data() : nullptr, planar ? nullptr : op.data(),
             planar ? m : 0, planar ? 0 : int(op.size()), planar ? pool_run.data() : nullptr, &model, imagersize, sel,
             &constants, kSpacing, kGrid, kGrid, false, false);
-        o.ns = std::min(o.ns, now_ns() - t0);
+        const double t2 = now_ns();
+        if (t2 - t0 < o.ns) {
+            o.ns = t2 - t0;
+            o.init_ns = t1 - t0;
+        }
         o.rms = st.rms_reproj_error__pixels;
         if (!(o.rms >= 0) || st.Noutliers != 0)
             std::fprintf(stderr, "mrcal: rms %g, %d outliers\n", o.rms, st.Noutliers);
@@ -312,9 +317,10 @@ int main()
     cam.width = cam.height = 700;
     std::printf("times in ms (best of 5; OpenCV best of 3, once at m = 80); rms in px; "
                 "d%% = (peer - zoomcal) / zoomcal; err = estimate - truth, px;\n"
-                "it = zoomcal's iterations; init = zoomcal's initial values, included in zoomcal's and mrcal's time\n");
-    std::printf("%-11s %-7s %3s %4s %6s %9s %9s %9s %6s %6s %8s %8s %8s %7s %7s  %-23s %-23s %-23s\n", "target", "model",
-                "m", "it", "init", "zoomcal", "opencv", "mrcal", "cv/zc", "mr/zc", "rms zc", "rms cv", "rms mr", "cv d%",
+                "it = zoomcal's iterations; init = zoomcal's initial values, included in zoomcal's and mrcal's time;\n"
+                "mr/zc* = the same ratio without the initial values (mrcal_optimize against adjust())\n");
+    std::printf("%-11s %-7s %3s %4s %6s %9s %9s %9s %6s %6s %7s %8s %8s %8s %7s %7s  %-23s %-23s %-23s\n", "target", "model",
+                "m", "it", "init", "zoomcal", "opencv", "mrcal", "cv/zc", "mr/zc", "mr/zc*", "rms zc", "rms cv", "rms mr", "cv d%",
                 "mr d%", "zoomcal err fx fy x0 y0", "opencv err", "mrcal err");
     for (int planar = 1; planar >= 0; planar--) {
         simulate::Target target = planar ? simulate::shifted_planes(12, 12, 40, 1, 0) : three_plane_object();
@@ -338,10 +344,11 @@ int main()
                 Outcome z = run_zoomcal(p, cam, distortion, 5);
                 Outcome c = run_opencv(p, cam, distortion, planar, m >= 80 ? 1 : 3);
                 Outcome r = run_mrcal(p, cam, distortion, planar, 5);
-                std::printf("%-11s %-7s %3d %4d %6.2f %9.2f %9.2f %9.2f %6.1f %6.2f %8.5f %8.5f %8.5f %7.3f %7.3f  "
+                std::printf("%-11s %-7s %3d %4d %6.2f %9.2f %9.2f %9.2f %6.1f %6.2f %6.2f %8.5f %8.5f %8.5f %7.3f %7.3f  "
                             "%5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f  %5.2f %5.2f %5.2f %5.2f\n",
                             planar ? "board12x12" : "three-plane", distortion ? "5-term" : "pinhole", m, z.iterations,
-                            z.init_ns * 1e-6, z.ns * 1e-6, c.ns * 1e-6, r.ns * 1e-6, c.ns / z.ns, r.ns / z.ns, z.rms, c.rms, r.rms,
+                            z.init_ns * 1e-6, z.ns * 1e-6, c.ns * 1e-6, r.ns * 1e-6, c.ns / z.ns, r.ns / z.ns,
+                            (r.ns - r.init_ns) / (z.ns - z.init_ns), z.rms, c.rms, r.rms,
                             100 * (c.rms - z.rms) / z.rms, 100 * (r.rms - z.rms) / z.rms, z.err[0], z.err[1], z.err[2],
                             z.err[3], c.err[0], c.err[1], c.err[2], c.err[3], r.err[0], r.err[1], r.err[2], r.err[3]);
                 if (m == 20) {
