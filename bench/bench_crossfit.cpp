@@ -21,6 +21,13 @@ int main()
                 r.max_cv, r.ns_cv);
     std::printf("  error ratio cornerSubPix / fit_cross = %.1f   time ratio fit_cross / cornerSubPix = %.1f\n",
                 r.rms_cv / r.rms_fit, r.ns_fit / r.ns_cv);
-    std::printf("  mean reported sigma %.4f px (fit's covariance)\n", r.mean_sigma);
+    std::printf("  mean reported sigma %.4f px (fit's covariance) vs RMS error per axis %.4f px: ratio %.2f\n"
+                "    (this includes the renderer's 6 x 6 sampling error, ~0.003 px)\n",
+                r.mean_sigma, r.rms_fit / std::sqrt(2.0), r.rms_fit / std::sqrt(2.0) / r.mean_sigma);
+    zc::SigmaCheck s = zc::run_sigma_check(20, 20, 0.8, 2, 1);
+    std::printf("sigma check: %d fits of single crosses rendered 12 x 12, 20 noise draws each (blur 0.8, noise 2)\n"
+                "  RMS error x %.4f y %.4f px, RMS reported sigma x %.4f y %.4f px, error/sigma %.2f %.2f, z RMS %.2f\n",
+                s.fits - s.failed, s.rms_error_x, s.rms_error_y, s.rms_sigma_x, s.rms_sigma_y,
+                s.rms_error_x / s.rms_sigma_x, s.rms_error_y / s.rms_sigma_y, s.rms_z);
     return 0;
 }

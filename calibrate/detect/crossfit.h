@@ -12,6 +12,9 @@
 // model adds both. The centre is the intersection of the two branch lines
 // (x cos ti + y sin ti + li = 0), its covariance sigma0^2 * G C G' with C = (J'J)^-1 of the
 // fit, sigma0^2 = SSR / (m - 11) and G the derivative of the intersection wrt (l1, t1, l2, t2).
+// Measured against rendered truth (run_sigma_check, blur 0.8 px, noise 2 grey levels) the
+// actual error is 0.74-1.05 (mean ~0.85) of this sigma: SSR also holds the model's misfit,
+// so the sigma errs on the safe side; more so on sharper images (blur 0.6 px: ~0.6).
 #pragma once
 
 #include <string>

@@ -22,20 +22,32 @@ static void fit_beats_cornersubpix_on_rendered_crosses(void **)
     assert_int_equal(r.failed_fit, 0);
     assert_true(r.rms_fit <= 0.01);
     assert_true(r.rms_cv >= 3 * r.rms_fit);
-    // the covariance's sigma is of the right order (measured 0.0033 px per point vs 0.005 px
-    // actual per axis: pixel correlation from the blur is not in the white-noise model)
-    assert_true(r.mean_sigma > 0.3 * r.rms_fit / std::sqrt(2.0) && r.mean_sigma < 3 * r.rms_fit);
+}
+
+// The reported sigma (the fit's covariance, sigma0^2 (J'J)^-1 with sigma0^2 = SSR / (m - 11))
+// against the actual error over 8 crosses x 20 noise draws (run_sigma_check). The
+// covariance is scaled by the residual variance, so it also carries the model's misfit
+// (Gaussian profiles for blurred box lines), which inflates it somewhat over the noise's
+// effect: measured error / sigma 0.74-1.05 per axis for seeds 1-5 and 11 (z RMS 0.77-1.05). The
+// ~1.4 x the other way once seen in bench_crossfit was its renderer's 6 x 6 sampling error
+// (~0.003 px in the truth's error, in no fit's noise), not the covariance. Bound: the
+// ratio within 0.65-1.2 (the measured range, widened by the ~5 % statistical scatter of
+// 160 fits), i.e. sigma neither over- nor under-states the error by more than ~20-35 %.
+static void reported_sigma_matches_the_error_spread(void **)
+{
+    SigmaCheck r = run_sigma_check(8, 20, 0.8, 2, 11);
+    assert_int_equal(r.fits, 160);
+    assert_int_equal(r.failed, 0);
+    for (double ratio : {r.rms_error_x / r.rms_sigma_x, r.rms_error_y / r.rms_sigma_y, r.rms_z})
+        if (!(ratio > 0.65 && ratio < 1.2))
+            fail_msg("error / sigma %.3f (x %.4f/%.4f, y %.4f/%.4f px)", ratio, r.rms_error_x, r.rms_sigma_x,
+                     r.rms_error_y, r.rms_sigma_y);
 }
 
 // Noise-free: only the model's misfit (box lines under blur vs. Gaussians, perspective) is left.
 static void fit_is_exact_on_a_clean_cross(void **)
 {
-    TargetParams tp;
-    tp.rows = 3;
-    tp.cols = 3;
-    tp.spacing = 20;
-    tp.line_width = 1.0;
-    Target grid = make_target(TargetKind::grid, tp);
+    Target grid = cross_fit_grid(3, 3);
     Camera cam;
     cam.width = cam.height = 96;
     cam.in = zc_intrinsics{47.3, 48.1, 800, 800, 200, 0, 0, 0, 0, 0, 0};
@@ -78,6 +90,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(fit_beats_cornersubpix_on_rendered_crosses),
         cmocka_unit_test(fit_is_exact_on_a_clean_cross),
+        cmocka_unit_test(reported_sigma_matches_the_error_spread),
         cmocka_unit_test(fit_refuses_windows_without_a_cross),
     };
     return cmocka_run_group_tests_name("calibrate/crossfit", tests, NULL, NULL);
