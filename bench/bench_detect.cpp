@@ -10,10 +10,10 @@ namespace {
 void report(const char *what, const zc::IdentificationStats &s)
 {
     std::printf("  %-34s %3d images (%d failed)  identified %5d of %5d eligible (%.2f %%)  misidentified %d  "
-                "RMS %.4f px  max %.4f px  %.1f ms/image\n",
+                "RMS %.4f px  max %.4f px  %.1f ms/image (CPU %.1f ms)\n",
                 what, s.images, s.images_failed, s.identified, s.eligible,
                 s.eligible ? 100.0 * s.identified / s.eligible : 0.0, s.misidentified, s.rms, s.max_error,
-                s.ms_per_image);
+                s.ms_per_image, s.cpu_ms_per_image);
 }
 
 } // namespace
@@ -41,7 +41,8 @@ int main()
             spec.f = f;
             spec.distance = 2.2 * f;
             spec.a1 = 0.02;
-            report(f == 700 ? "cube 768x576, f 700 px" : "cube 768x576, f 900 px", zc::run_identification(cube, spec, opt, 60));
+            report(f == 700 ? "cube 768x576, f 700 px" : "cube 768x576, f 900 px",
+                   zc::run_identification(cube, spec, opt, 60));
         }
         // grazing views: within 0.45 rad (faces up to ~75 deg); an image whose junction
         // cell of an oblique face is lost with all its neighbours is dropped whole

@@ -152,7 +152,10 @@ void fit_face(const cv::Mat &image, const Target &t, int face, const CellGraph &
                 // Accepted near the crossing, with a sigma a cross fit reaches (0.002-0.1 px;
                 // a window holding other lines or a fold: 0.3 px and more).
                 bool near = std::hypot(f.x - start.x, f.y - start.y) <= std::max(1.5, 0.1 * pc.scale);
-                why = !f.ok ? f.why.c_str() : !near ? "fit far from the crossing" : f.sigma > 0.25 ? "fit too uncertain" : nullptr;
+                why = !f.ok          ? f.why.c_str()
+                      : !near        ? "fit far from the crossing"
+                      : f.sigma > 0.25 ? "fit too uncertain"
+                                     : nullptr;
                 o.x = f.x;
                 o.y = f.y;
                 o.sigma = std::max(f.sigma, 1e-6);
@@ -213,10 +216,11 @@ void detect_grid(const cv::Mat &image, const cv::Mat &grey, const Target &t, con
 // (that face's cells along the two edges) where the parallelogram J, e1, e2 puts it. The
 // cell (J, e1, Q, e2) is restored when it is a convex quadrilateral and e1, e2 and Q are
 // each a corner of at least two found cells (real crossings of that face: around a second
-// oblique face, poorly clustered single corners could otherwise complete a false junction). On the target's
-// straight outline, where two cells also share an edge at one crossing, e1 and e2 lie on
-// opposite sides of J along the outline and the parallelogram's fourth corner is J's
-// mirror inside the cells, no crossing; so nothing is made up there.
+// oblique face, poorly clustered single corners could otherwise complete a false
+// junction). On the target's straight outline, where two cells also share an edge at one
+// crossing, e1 and e2 lie on opposite sides of J along the outline and the parallelogram
+// puts its fourth corner back on J itself, so nothing is made up there. Only a single
+// candidate in the image is restored, and only when no three-cell junction was found.
 void restore_lost_junction_cell(CellGraph &g, std::vector<std::vector<int>> &cells_at)
 {
     auto corner = [&](int c, int x) {

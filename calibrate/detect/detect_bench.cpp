@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 
 #include "cli/command.h"
@@ -24,7 +25,7 @@ IdentificationStats run_identification(const Target &target, const SceneSpec &sp
                                        int count, const DetectOptions &dopt, double max_face_angle)
 {
     IdentificationStats st;
-    double se = 0, ms = 0;
+    double se = 0, ms = 0, cpu = 0;
     for (const Scene &s : render_scenes(target, spec, opt, count)) {
         st.images++;
         std::map<std::string, Observation> truth;
@@ -39,6 +40,7 @@ IdentificationStats run_identification(const Target &target, const SceneSpec &sp
         st.eligible += static_cast<int>(eligible.size());
         Detection det;
         auto t0 = std::chrono::steady_clock::now();
+        std::clock_t c0 = std::clock();
         try {
             det = detect_target(s.image, target, "scene", dopt);
         } catch (const InputError &e) {
@@ -46,6 +48,7 @@ IdentificationStats run_identification(const Target &target, const SceneSpec &sp
                 st.first_failure = e.what();
         }
         ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        cpu += 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         for (const Observation &o : det.points) {
             auto it = truth.find(o.point);
             double e = it == truth.end() ? 1e9 : std::hypot(o.x - it->second.x, o.y - it->second.y);
@@ -64,6 +67,7 @@ IdentificationStats run_identification(const Target &target, const SceneSpec &sp
     int ok = st.identified + st.extra;
     st.rms = ok > 0 ? std::sqrt(se / ok) : 0;
     st.ms_per_image = st.images > 0 ? ms / st.images : 0;
+    st.cpu_ms_per_image = st.images > 0 ? cpu / st.images : 0;
     return st;
 }
 

@@ -18,7 +18,9 @@ struct IdentificationStats {
     int extra = 0;        // identified, correct, but not eligible (near the border)
     int misidentified = 0; // identified with an id whose truth is > 0.5 px away, or not in view
     double rms = 0, max_error = 0; // px, over the correct identifications
-    double ms_per_image = 0;       // detection time
+    double ms_per_image = 0;       // detection time, wall clock
+    double cpu_ms_per_image = 0;   // detection time, CPU of the process (all threads): what the
+                                   // detection costs when the machine is shared
     std::string first_failure;     // message of the first failed image
 };
 
