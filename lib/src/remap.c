@@ -16,8 +16,8 @@
 #define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
 #define ZC_NODE_INVALID UINT32_C(0xffffffff)
 #define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
-#define ZC_PROBE_ROWS 9                     /* cell rows probed per step tried */
-#define ZC_PROBE_CELLS 16                   /* cells probed per row, spread, ends included */
+#define ZC_PROBE_ROWS 5                     /* cell rows probed per step tried */
+#define ZC_PROBE_CELLS 8                    /* cells probed per row, spread, ends included */
 #define ZC_STEEP_PX 8                       /* source px per output px beyond which a cell
                                                is not interpolated (exact per pixel) */
 /* The curvature-corrected interpolation leaves, for a cubic term, at most |third
@@ -26,6 +26,8 @@
    (both: 0.017 px, with the 1/256 px rounding within the 0.02 px budget). 2^-16 px. */
 #define ZC_D3_LIMIT ((int64_t)(0.0085 * 124 * 65536))
 #define ZC_REACH_SAMPLES 9                  /* per side, grid of undistort for the reach */
+#define ZC_COL_VALID 1                      /* column flags, see column_terms */
+#define ZC_COL_FINE 2
 
 /* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
 #if defined(__GNUC__)
@@ -56,24 +58,30 @@ typedef struct zc_taps {
     uint8_t fx[ZC_CHUNK], fy[ZC_CHUNK];
 } zc_taps;
 
-/* Working memory: the plan (while zc_remap_init builds it), the tap scratch, the slots. */
+/* Working memory: the plan (while zc_remap_init builds it), the tap scratch, then per node
+   column (at most max_nodes) its two curvature terms, ZC_SLOTS node rows and its flags. */
 static size_t plan_bytes(void)
 {
     return (sizeof(zc_remap) + 7) & ~(size_t)7;
 }
 
-static size_t slots_offset(void)
+static size_t taps_bytes(void)
 {
-    return plan_bytes() + ((sizeof(zc_taps) + 7) & ~(size_t)7);
+    return (sizeof(zc_taps) + 7) & ~(size_t)7;
+}
+
+/* Grid nodes per row at the smallest step (cells_for(roi_width, min) + 1, bounded). */
+static size_t max_nodes(size_t roi_width)
+{
+    return (roi_width - 1) / ZC_REMAP_MIN_STEP + 2;
 }
 
 size_t zc_remap_work_size(size_t roi_width)
 {
     if (roi_width == 0 || roi_width > ZC_REMAP_MAX_DIM)
         return 0;
-    /* ZC_SLOTS node rows, (cells + 1) nodes of two uint32 each, at the smallest step */
-    return slots_offset() +
-           ZC_SLOTS * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) * 2 * sizeof(uint32_t);
+    return plan_bytes() + taps_bytes() +
+           max_nodes(roi_width) * (2 * sizeof(int64_t) + ZC_SLOTS * 2 * sizeof(uint32_t) + 1);
 }
 
 /* Ideal source pixel (o-xy) viewing the same ray as output position (oc, orow). */
@@ -144,7 +152,10 @@ static const uint32_t *held_row(const zc_remap *p, size_t r)
     return NULL;
 }
 
-/* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k. */
+static void column_terms(zc_remap *p, size_t k);
+
+/* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k, and the
+   column terms those of cell row k. */
 static void load_cell_row(zc_remap *p, size_t k)
 {
     const size_t lo = k > 0 ? k - 1 : 0;
@@ -160,6 +171,8 @@ static void load_cell_row(zc_remap *p, size_t k)
         node_row(p, r, p->slot[i]);
         p->slot_row[i] = r;
     }
+    if (p->terms_row != k)
+        column_terms(p, k);
 }
 
 /* ------------------------------------------------------------------ runs */
@@ -183,7 +196,7 @@ static void step_once(zc_stepper *s)
 /*
  * One run of output pixels along a row within one grid cell. valid == 0: the cell is not
  * interpolated (an invalid node, nodes steep apart or with a large third difference, see
- * curvature2, positions beyond the coordinate limits);
+ * curvature, positions beyond the coordinate limits);
  * then exact != 0 when one of its pixels may sample the source (rendered per pixel with
  * zc_distort_point), else every pixel is the constant. inside != 0: every 2 x 2
  * neighbourhood sampled lies in the source.
@@ -214,52 +227,83 @@ static int steep(int64_t a, int64_t b, unsigned shift)
     return (a > b ? a - b : b - a) > ((int64_t)ZC_STEEP_PX << (16 + shift));
 }
 
-/* Does the grid represent the mapping over the interval (a, b) (neighbours am, bp as for
-   curvature2)? Not when it is steep (see steep) or its third difference (with both
-   neighbours) is beyond ZC_D3_LIMIT. Inlined, like curvature2: frames of their own would
-   deepen the remap calls beyond remap.h's stack bound. */
-static ZC_ALWAYS_INLINE int represented(int64_t am, int have_am, int64_t a, int64_t b,
-                                        int64_t bp, int have_bp, unsigned shift)
+/*
+ * The curvature term of the interval (a, b), with neighbours am before a and bp after b
+ * where they exist, into *s2: the sum of the second differences at both ends, 2x the one
+ * there is, 0 without either. Returns whether the grid represents the mapping over the
+ * interval: not when it is steep (see steep), nor when its third difference (with both
+ * neighbours) is beyond ZC_D3_LIMIT. On an edge, with one neighbour, there is no third
+ * difference: there the one second difference must be within 16 ZC_D3_LIMIT, 17 px (a
+ * random sweep of extreme output cameras found edge cells curved beyond it 190 levels
+ * off; ordinary ones stay far below). Inlined: a frame of its own would deepen the remap calls beyond
+ * remap.h's stack bound.
+ */
+static ZC_ALWAYS_INLINE int curvature(int64_t am, int have_am, int64_t a, int64_t b,
+                                      int64_t bp, int have_bp, unsigned shift, int64_t *s2)
 {
-    const int64_t d3 = (a - 2 * b + bp) - (am - 2 * a + b);
-    return !steep(a, b, shift) &&
-           !(have_am && have_bp && (d3 > ZC_D3_LIMIT || -d3 > ZC_D3_LIMIT));
+    const int64_t lo = have_am ? am - 2 * a + b : 0, hi = have_bp ? a - 2 * b + bp : 0;
+    const int64_t v = have_am && have_bp ? (hi - lo) * 16 : lo + hi;
+    *s2 = have_am && have_bp ? lo + hi : 2 * (lo + hi);
+    return !steep(a, b, shift) && !(v > 16 * ZC_D3_LIMIT || -v > 16 * ZC_D3_LIMIT);
 }
 
-/* Sum of the second differences at both ends of an interval (a, b), with neighbours am
-   before a and bp after b when they exist: 2x the one there is, 0 without either. */
-static ZC_ALWAYS_INLINE int64_t curvature2(int64_t am, int have_am, int64_t a, int64_t b,
-                                           int64_t bp, int have_bp)
+/* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
+static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
 {
-    const int64_t lo = am - 2 * a + b, hi = a - 2 * b + bp;
-    if (have_am && have_bp)
-        return lo + hi;
-    if (have_am)
-        return 2 * lo;
-    return have_bp ? 2 * hi : 0;
+    rows[0] = k > 0 ? held_row(p, k - 1) : NULL;
+    rows[1] = held_row(p, k);
+    rows[2] = held_row(p, k + 1);
+    rows[3] = held_row(p, k + 2);
 }
 
 /*
- * Value of node column n at row t (0 .. step-1) of the cell row between node rows A and B
- * (am above A, bp below B, NULL where absent), one coordinate c (0: column, 1: row):
- *   v = ((h - t) A + t B) / h - t (h - t) S2 / (4 h^2),   S2 = curvature2(...)
- * exact for quadratics in the row direction. Returns 0 when out of range, else 1, or 2
- * where the grid does not represent the mapping down the column (see represented).
+ * What the rows of cell row k (node rows A = k and B = k + 1 loaded, am = k - 1 and
+ * bp = k + 2 where they exist) need of each node column n, once per cell row:
+ * p->terms[2n + c] = S2 = curvature(am, A, B, bp) of coordinate c, and p->column[n] =
+ * ZC_COL_VALID where A and B are valid, | ZC_COL_FINE where the grid also represents the
+ * mapping down the column in both coordinates (see curvature).
  */
-static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
-                    const uint32_t *bp, size_t n, int c, uint32_t t, unsigned shift,
-                    uint32_t *out)
+static void column_terms(zc_remap *p, size_t k)
 {
-    const int64_t h = (int64_t)1 << shift;
-    const int64_t A = a[2 * n + c], B = b[2 * n + c];
-    const int have_am = node_valid(am, n), have_bp = node_valid(bp, n);
-    const int64_t Am = have_am ? am[2 * n + c] : 0, Bp = have_bp ? bp[2 * n + c] : 0;
-    const int64_t S2 = curvature2(Am, have_am, A, B, Bp, have_bp);
-    const int64_t num = (A * (h - t) + B * t) * h - (int64_t)t * (h - t) * S2 / 4 + h * h / 2;
-    if (num < 0 || (num >> (2 * shift)) >= (int64_t)ZC_NODE_INVALID)
+    const uint32_t *rows[4];
+    size_t n;
+    int c;
+    cell_row_nodes(p, k, rows);
+    for (n = 0; n < p->nodes; n++) {
+        unsigned char flags = 0;
+        if (node_valid(rows[1], n) && node_valid(rows[2], n)) {
+            const int have_am = node_valid(rows[0], n), have_bp = node_valid(rows[3], n);
+            flags = ZC_COL_VALID | ZC_COL_FINE;
+            for (c = 0; c < 2; c++) {
+                const int64_t A = rows[1][2 * n + c], B = rows[2][2 * n + c];
+                const int64_t Am = have_am ? rows[0][2 * n + c] : 0;
+                const int64_t Bp = have_bp ? rows[3][2 * n + c] : 0;
+                if (!curvature(Am, have_am, A, B, Bp, have_bp, p->shift, &p->terms[2 * n + c]))
+                    flags = ZC_COL_VALID;
+            }
+        }
+        p->column[n] = flags;
+    }
+    p->terms_row = k;
+}
+
+/*
+ * Value of node column n at row t (0 .. step-1) of the cell row between node rows a and b,
+ * one coordinate c (0: column, 1: row), from the column's term S2:
+ *   v = ((h - t) A + t B) / h - t (h - t) S2 / (4 h^2)
+ * exact for quadratics in the row direction. Returns 0 when out of range, else 1.
+ */
+static int vertical(const zc_remap *p, const uint32_t *a, const uint32_t *b, size_t n, int c,
+                    uint32_t t, uint32_t *out)
+{
+    const int64_t h = (int64_t)1 << p->shift;
+    const int64_t A = a[2 * n + c], B = b[2 * n + c], S2 = p->terms[2 * n + c];
+    /* 4 h^2 v, rounded: no division (nor shift) of a negative number */
+    const int64_t num = (A * (h - t) + B * t) * h * 4 - (int64_t)t * (h - t) * S2 + 2 * h * h;
+    if (num < 0 || (num >> (2 * p->shift + 2)) >= (int64_t)ZC_NODE_INVALID)
         return 0;
-    *out = (uint32_t)(num >> (2 * shift));
-    return represented(Am, have_am, A, B, Bp, have_bp, shift) ? 1 : 2;
+    *out = (uint32_t)(num >> (2 * p->shift + 2));
+    return 1;
 }
 
 /* A node column's value at row t of the cell row; not fine where the grid does not
@@ -268,12 +312,10 @@ static int vertical(const uint32_t *am, const uint32_t *a, const uint32_t *b,
 static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
 {
     zc_vnode v = {0, 0, 0, 0};
-    if (n < p->nodes && node_valid(rows[1], n) && node_valid(rows[2], n)) {
-        const int cx = vertical(rows[0], rows[1], rows[2], rows[3], n, 0, t, p->shift, &v.x);
-        const int cy =
-            cx ? vertical(rows[0], rows[1], rows[2], rows[3], n, 1, t, p->shift, &v.y) : 0;
-        v.valid = cx && cy;
-        v.fine = cx == 1 && cy == 1;
+    if (n < p->nodes && (p->column[n] & ZC_COL_VALID)) {
+        v.valid = vertical(p, rows[1], rows[2], n, 0, t, &v.x) &&
+                  vertical(p, rows[1], rows[2], n, 1, t, &v.y);
+        v.fine = v.valid && (p->column[n] & ZC_COL_FINE);
     }
     return v;
 }
@@ -284,7 +326,7 @@ static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, 
  *   ddx = S2 2^(15 - 2 shift)                       (exact: shift <= 6)
  * and the bounds of x over the cell: the chord's ends widened by |S2| / 16 (the largest
  * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range or
- * the grid does not represent the mapping across the cell (curvature2).
+ * the grid does not represent the mapping across the cell (curvature).
  */
 static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, int64_t *dx,
                       int64_t *ddx, int64_t *lo, int64_t *hi)
@@ -292,10 +334,10 @@ static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, i
     const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
     const int64_t Pm = c ? w[0].y : w[0].x, Pp = c ? w[3].y : w[3].x;
-    const int64_t S2 = curvature2(Pm, w[0].valid, P0, P1, Pp, w[3].valid);
-    const int64_t bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
-    if (!represented(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift))
+    int64_t S2, bulge;
+    if (!curvature(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift, &S2))
         return 0;
+    bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
     *x0 = P0 * 65536;
     *dx = ((P1 - P0) * 4 * h - (h - 1) * S2) * m;
     *ddx = S2 * 2 * m;
@@ -343,15 +385,6 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, size_t ro
        x >= W (likewise rows) */
     run->outside = run->valid && (xhi < x_min - 65536 || xlo >= x_end + 65536 ||
                                   yhi < x_min - 65536 || ylo >= y_end + 65536);
-}
-
-/* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
-static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
-{
-    rows[0] = k > 0 ? held_row(p, k - 1) : NULL;
-    rows[1] = held_row(p, k);
-    rows[2] = held_row(p, k + 1);
-    rows[3] = held_row(p, k + 2);
 }
 
 static void exact_run(const zc_remap *p, const zc_run *r, void *vctx);
@@ -408,6 +441,12 @@ static long pixel_index(uint32_t v)
 
 /* ------------------------------------------------------------------ step choice */
 
+/* Pixel i's value of a stepped component (x, dx, ddx) after i steps: the same integers. */
+static int64_t run_at(int64_t x, int64_t dx, int64_t ddx, size_t i)
+{
+    return x + (int64_t)i * dx + (int64_t)(i * (i - 1) / 2) * ddx;
+}
+
 /* Does bilinear sampling at source (col, row) read any pixel of the image? */
 static int samples_image(const zc_remap *p, zc_real col, zc_real row)
 {
@@ -419,12 +458,14 @@ static int samples_image(const zc_remap *p, zc_real col, zc_real row)
  * Largest distance between the interpolated and the exact position at the probe points of
  * cell n on region row `row` (its cell row loaded): columns step/4 and 3 step/4 on rows
  * step/4 and 3 step/4 (where the third-order error left by the curvature correction
- * peaks), the centre on the middle row, and the region's last column (where a cell on
- * the edge extrapolates its curvature from one side, the error grows towards it). The run is built as walk_row builds it. Returns
- * 0 for a cell not interpolated where no pixel can sample the source (the constant), and
- * a negative value for one rendered exactly per pixel (right, but slow: a finer grid may
- * interpolate it) or an interpolated cell straddling a fold in a way that matters (the
- * model is not invertible at a probe point that samples the image).
+ * peaks), the centre on the middle row, and the region's first and last columns (where
+ * a cell on the edge extrapolates its curvature from one side, the error grows towards
+ * them, and where a strip of the source may be all a coarse grid's edge cell samples).
+ * The run is built as walk_row builds it. Returns 0 for a cell not interpolated where no
+ * pixel can sample the source (the constant), and a negative value for one rendered
+ * exactly per pixel (right, but slow: a finer grid may interpolate it) or an interpolated
+ * cell straddling a fold in a way that matters (the model is not invertible at a probe
+ * point that samples the image).
  */
 static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
 {
@@ -441,10 +482,10 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
     make_run(p, w, n, row, &r);
     if (!r.valid) /* the constant is right; per-pixel work is right but slow: a finer grid? */
         return r.exact ? -1 : 0;
-    for (i = 0; i < r.count; i++, step_once(&r.at)) {
+    for (i = 0; i < r.count; i++) {
         zc_real col, row_e, ic, ir, ec, er, e;
         int st;
-        if ((t == 2 * q ? i != 2 * q : (i != q && i != 3 * q)) &&
+        if ((t == 2 * q ? i != 2 * q : (i != q && i != 3 * q)) && r.col + i != 0 &&
             r.col + i + 1 != p->cfg.roi_width)
             continue;
         st = exact_source(p, (zc_real)(p->cfg.roi_col + r.col + i), (zc_real)(p->cfg.roi_row + row),
@@ -455,8 +496,8 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
                 continue;
             return -1;
         }
-        ic = (zc_real)((uint32_t)(r.at.x >> 16) >> 8) / 256 - ZC_BIAS;
-        ir = (zc_real)((uint32_t)(r.at.y >> 16) >> 8) / 256 - ZC_BIAS;
+        ic = (zc_real)((uint32_t)(run_at(r.at.x, r.at.dx, r.at.ddx, i) >> 16) >> 8) / 256 - ZC_BIAS;
+        ir = (zc_real)((uint32_t)(run_at(r.at.y, r.at.dy, r.at.ddy, i) >> 16) >> 8) / 256 - ZC_BIAS;
         /* both positions sample nothing of the image: the pixel is the constant either way
            (near a fold, where the inverse is steep, the error may be large there) */
         if (!samples_image(p, col, row_e) && !samples_image(p, ic, ir))
@@ -488,16 +529,21 @@ static int step_is_fine(zc_remap *p, unsigned shift, int last)
     p->node_rows = cy + 1;
     cells = p->nodes - 1;
     for (i = 0; i < ZC_SLOTS; i++) {
-        p->slot[i] = (uint32_t *)((unsigned char *)p + slots_offset()) + i * 2 * p->nodes;
+        p->slot[i] = p->slot[0] + i * 2 * p->nodes;
         p->slot_row[i] = SIZE_MAX;
     }
-    for (j = 0; j < ZC_PROBE_ROWS; j++) {
+    p->terms_row = SIZE_MAX;
+    /* last cell row first, so that the slots end up holding the first rows of a frame */
+    for (j = ZC_PROBE_ROWS; j-- > 0;) {
         const size_t k = (cy - 1) * j / (ZC_PROBE_ROWS - 1);
+        if (j + 1 < ZC_PROBE_ROWS && k == (cy - 1) * (j + 1) / (ZC_PROBE_ROWS - 1))
+            continue; /* fewer cell rows than probed rows */
         load_cell_row(p, k);
-        for (i = 1; i <= 4; i++) { /* rows step/4 .. 3 step/4, and the region's last */
-            const size_t row = i < 4 ? (k << shift) + i * (p->step / 4) : p->cfg.roi_height - 1;
-            if (i == 4 && k + 1 != cy)
-                break;
+        for (i = 0; i <= 4; i++) { /* the region's first row, step/4 .. 3 step/4, its last */
+            const size_t row = i == 0 ? 0 : i < 4 ? (k << shift) + i * (p->step / 4)
+                                                  : p->cfg.roi_height - 1;
+            if ((i == 0 && k != 0) || (i == 4 && k + 1 != cy))
+                continue;
             for (n = 0; n < cells && row < p->cfg.roi_height; n++) {
                 zc_real e;
                 if (n % (cells / ZC_PROBE_CELLS + 1) != 0 && n + 1 != cells)
@@ -612,6 +658,9 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
     p->scale_y = cfg->src_cam.fy / cfg->dst_cam.fy;
     p->ready = 0;
     p->taps = (unsigned char *)p + plan_bytes();
+    p->terms = (int64_t *)((unsigned char *)p->taps + taps_bytes());
+    p->slot[0] = (uint32_t *)(p->terms + 2 * max_nodes(cfg->roi_width));
+    p->column = (unsigned char *)(p->slot[0] + ZC_SLOTS * 2 * max_nodes(cfg->roi_width));
     source_reach(p);
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
         if (step_is_fine(p, shift, shift == min_shift))

@@ -548,6 +548,49 @@ static void steep_cells_exact_at_every_output_scale(void **state)
         }
 }
 
+/*
+ * Edge cells of a coarse grid, where no third difference bounds the interpolation: output
+ * cameras 8 times wider than the lens that see the source only in a corner strip of a
+ * 64 px cell (cases found by a random sweep). Before the one-sided second-difference check
+ * (curvature in remap.c) and the probe of the region's first row and column, 38 and 182
+ * pixels were 3 to 213 levels off. Now the first is rendered right and the second is
+ * rendered right or refused (ZC_ERR_NOCONV: the probe measures the grid too coarse even at
+ * the smallest step), never wrong.
+ */
+static void edge_cells_of_a_coarse_grid_match_reference(void **state)
+{
+    const zc_intrinsics curved = {322.5, 236.0, 800.0, 805.0, 60.0, -0.01, 0, 0, 0, 0, 0};
+    const struct {
+        zc_intrinsics lens;
+        size_t w, h;
+        double f, x0, y0;
+    } cases[2] = {{vga_lens(), 170, 65, 100, -37, 81.5}, {curved, 81, 96, 111, 89, 134}};
+    uint32_t *img = make_image(640, 480, SCENE_U8);
+    int k;
+    (void)state;
+    for (k = 0; k < 2; k++) {
+        zc_remap_config c = config_for(cases[k].lens, 640, 480, ZC_PIXEL_U8);
+        comparison cmp;
+        c.dst_width = c.roi_width = cases[k].w;
+        c.dst_height = c.roi_height = cases[k].h;
+        c.dst_cam.fx = c.dst_cam.fy = cases[k].f;
+        c.dst_cam.x0 = cases[k].x0;
+        c.dst_cam.y0 = cases[k].y0;
+        if (k == 1) {
+            uint64_t work[256];
+            zc_remap plan;
+            const int st = zc_remap_init(&plan, &c, work, sizeof work);
+            assert_true(st == ZC_OK || st == ZC_ERR_NOCONV);
+            if (st != ZC_OK)
+                continue;
+        }
+        cmp = remap_and_compare(&c, img, 16);
+        assert_true(cmp.defined > 0);
+        assert_close_to_reference(cmp);
+    }
+    free(img);
+}
+
 static void last_column_and_row_on_a_node(void **state)
 {
     /* 321 x 193: the last column and row fall exactly on grid nodes at every step tried
@@ -612,7 +655,7 @@ static void init_rejects_bad_config_without_writing(void **state)
 {
     const zc_remap_config good = config_for(vga_lens(), 64, 48, ZC_PIXEL_U8);
     zc_remap_config c;
-    uint64_t work[128];
+    uint64_t work[256];
     zc_remap plan, before;
     (void)state;
     memset(&plan, 0x5a, sizeof plan);
@@ -660,7 +703,7 @@ static void rows_reject_bad_buffers_without_writing(void **state)
     const zc_remap_config c = config_for(vga_lens(), 64, 48, ZC_PIXEL_U16);
     uint16_t src[64 * 48 + 1], dst[64 * 48 + 1], before[64 * 48 + 1];
     zc_real xy[2 * 64];
-    uint64_t work[128];
+    uint64_t work[256];
     const size_t S = 128, N = sizeof src; /* row bytes, buffer bytes */
     zc_remap plan, blank;
     (void)state;
@@ -717,6 +760,7 @@ int main(void)
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
         cmocka_unit_test(tiny_images_and_extreme_output_cameras),
         cmocka_unit_test(steep_cells_exact_at_every_output_scale),
+        cmocka_unit_test(edge_cells_of_a_coarse_grid_match_reference),
         cmocka_unit_test(last_column_and_row_on_a_node),
         cmocka_unit_test(band_order_does_not_matter),
         cmocka_unit_test(init_rejects_bad_config_without_writing),

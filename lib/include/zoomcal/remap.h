@@ -26,29 +26,31 @@
  *   positions to 1/256 px. zc_remap_init chooses the largest step in
  *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation
  *   error of the positions the sampler uses (1/256 px rounding included), measured against
- *   the exact model at probe points of 17 spread grid cells (both ends included) of 9
- *   spread rows of cells (first and last included: the corners of the region, where a
- *   polynomial lens curves most) and on the region's last row and column (where edge
- *   cells extrapolate their curvature), is at most ZC_REMAP_PROBE_TOL_PX. The total
+ *   the exact model at probe points of about 8 spread grid cells (both ends included) of
+ *   5 spread rows of cells (first and last included: the corners of the region, where a
+ *   polynomial lens curves most) and on the region's first and last rows and columns
+ *   (where edge cells extrapolate their curvature), is at most ZC_REMAP_PROBE_TOL_PX. The total
  *   coordinate error stays within 0.02 px (tests/lib/test_remap.c measures it at every
  *   pixel) wherever it
  *   matters: points whose exact and interpolated positions both sample nothing of the
  *   source (more than a pixel outside it) are the constant either way and are not probed.
- *   Four rows of grid nodes are held in working memory.
+ *   Four rows of grid nodes are held in working memory, and per node column the
+ *   curvature terms of the current cell row.
  *   Cells the grid cannot represent are not interpolated: a cell with an invalid node
  *   (zc_distort_point fails, e.g. beyond the lens's fold, or a position beyond 16000 px),
  *   a cell whose nodes lie more than 8 source px per output px apart down or across (an
- *   output camera far wider than the lens), or one whose third differences (from the
- *   neighbouring nodes, where they exist) bound the interpolation error above 0.0085 px
- *   down or across. If no pixel of such a cell can sample the source (its ideal points
- *   lie outside a box bounding the undistortion of the source rectangle widened by one
- *   pixel, computed at init from 81 evaluations of zc_distortion and a margin for what
- *   lies between them), it gets the constant `outside`; otherwise each of its pixels is
- *   computed exactly (zc_distort_point per pixel, then the same 1/256 px rounding and
- *   bilinear sampling, the constant where the model is not invertible). The step probe
- *   counts such per-pixel cells as failing at all but the smallest step, so a finer grid
- *   is preferred where it can interpolate them. Ordinary lenses and output cameras never
- *   take that path (measured: no per-pixel cell for the lenses of tests/lib/test_remap.c
+ *   output camera far wider than the lens), one whose third differences (from the
+ *   neighbouring nodes) bound the interpolation error above 0.0085 px down or across, or
+ *   an edge cell (a neighbouring node on one side only, where no third difference exists)
+ *   whose one second difference there exceeds 17 px. If no pixel of such a cell can
+ *   sample the source (its ideal points lie outside a box bounding the undistortion of
+ *   the source rectangle widened by one pixel, computed at init from 81 evaluations of
+ *   zc_distortion and a margin for what lies between them), it gets the constant
+ *   `outside`; otherwise each of its pixels is computed exactly (zc_distort_point per
+ *   pixel, then the same 1/256 px rounding and bilinear sampling, the constant where the
+ *   model is not invertible). The step probe counts such per-pixel cells as failing at
+ *   all but the smallest step, so a finer grid is preferred where it can interpolate them.
+ *   Ordinary lenses and output cameras never take that path (measured: no per-pixel cell for the lenses of tests/lib/test_remap.c
  *   and bench/bench_remap.cpp at 640x480 .. 1920x1080, output focal lengths 0.15x .. 2x
  *   the lens's); such a cell costs a Newton solve per pixel.
  *
@@ -105,6 +107,9 @@ typedef struct zc_remap {
     zc_real reach[4];         /* ideal box that can sample the source: x min, max, y min, max */
     uint32_t *slot[4];        /* node rows in working memory, interleaved (col, row) */
     void *taps;               /* the sampler's scratch in working memory */
+    int64_t *terms;           /* per node column: curvature terms of the cell row */
+    unsigned char *column;    /* per node column: flags of the cell row */
+    size_t terms_row;         /* cell row they hold, or SIZE_MAX */
     size_t slot_row[4];       /* node row held by each slot, or SIZE_MAX */
     size_t nodes;             /* grid nodes per row */
     size_t node_rows;         /* rows of grid nodes */
@@ -116,8 +121,10 @@ typedef struct zc_remap {
 
 /*
  * Bytes of working memory zc_remap_init needs for an output region roi_width pixels wide:
- * room for the plan while it is built, then four rows of grid nodes at the smallest step,
- * 32 * (roi_width / ZC_REMAP_MIN_STEP + 2) bytes and a few hundred more (7.9 KB at 1920).
+ * room for the plan while it is built and the sampler's scratch, then per grid node of a
+ * row at the smallest step four node rows and the cell row's curvature terms and flags,
+ * 49 * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) bytes and about 600 more (12.1 KB at
+ * 1920 on a 64-bit host).
  * Returns 0 when roi_width is 0 or above ZC_REMAP_MAX_DIM.
  */
 size_t zc_remap_work_size(size_t roi_width);
