@@ -78,8 +78,8 @@ extern "C" {
 #define ZC_REMAP_MAX_STEP 64
 #define ZC_REMAP_MIN_STEP 8
 /* Position error allowed at the probe points, pixels. Between them it grows a little:
-   over every pixel of 950 random output cameras, regions and lenses accepted with this
-   tolerance the worst was 0.017 px (1.26 x), within the 0.02 px budget. */
+   over every pixel of 800 random output cameras, regions and lenses accepted with this
+   tolerance the worst was 0.0171 px (1.27 x), within the 0.02 px budget. */
 #define ZC_REMAP_PROBE_TOL_PX 0.0135
 
 /* What to produce. All sizes in pixels; rows and columns in stored-image indices. */
