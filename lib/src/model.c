@@ -159,7 +159,7 @@ static zc_real fold_limit(const dist_coefs *c)
 ZC_HOT int inside_fold(const dist_coefs *c, zc_real xt, zc_real yt)
 {
     const zc_real q = (xt * xt + yt * yt) * c->inv_r02;
-    return q < c->q_limit && fold_poly(c, q) > 0;
+    return (q < c->q_limit) & (fold_poly(c, q) > 0); /* & : no branch, so blocks vectorize */
 }
 
 static void prepare(const zc_intrinsics *in, dist_coefs *c)
@@ -278,7 +278,8 @@ ZC_HOT zc_real tolerance_at(zc_real xu, zc_real yu)
  * leaves in Newton's quadratic regime (C ~ s / prev^2), is below the tolerance. */
 ZC_HOT int converged(zc_real s, zc_real prev, zc_real tol, int it)
 {
-    return s <= tol || (it > 0 && s < ZC_C(0.25) * prev && s * s * s <= ZC_C(0.1) * tol * prev * prev);
+    /* & and | : no branch, so blocks vectorize */
+    return (s <= tol) | ((it > 0) & (s < ZC_C(0.25) * prev) & (s * s * s <= ZC_C(0.1) * tol * prev * prev));
 }
 
 /*
@@ -483,15 +484,12 @@ ZC_HOT int distort_block(const dist_coefs *in, const zc_real *uv, zc_real *out)
         }
     }
     for (k = 0; k < ZC_BLOCK; k++) {
-        /* distort_one's tests (converged, inside_fold), combined with & so the loop vectorizes;
-         * a NaN or an infinity fails the comparison. */
-        const zc_real tol = tolerance_at(uv[2 * k], uv[2 * k + 1]);
+        /* distort_one's tests, combined with & so the loop vectorizes; a NaN or an infinity
+         * fails the comparisons. */
         const zc_real xt = x[k] - in->x0, yt = y[k] - in->y0;
-        const zc_real q = (xt * xt + yt * yt) * in->inv_r02;
-        const zc_real sk = s[k], pk = prev[k];
         ok &= (mindet[k] > 0) & (ZC_FABS(xt) + ZC_FABS(yt) <= ZC_REAL_MAX) &
-              ((sk <= tol) | ((sk < ZC_C(0.25) * pk) & (sk * sk * sk <= ZC_C(0.1) * tol * pk * pk))) &
-              (q < in->q_limit) & (fold_poly(in, q) > 0);
+              converged(s[k], prev[k], tolerance_at(uv[2 * k], uv[2 * k + 1]), ZC_BLOCK_ITER - 1) &
+              inside_fold(in, xt, yt);
     }
     if (ok) {
         for (k = 0; k < ZC_BLOCK; k++) {
