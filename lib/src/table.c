@@ -422,6 +422,12 @@ static inline int locate_cell(const zc_table *t, zc_real zoom, zc_real focus, ce
  * On a degenerate axis the corner indices repeat the single node and its weights are 0, so
  * its derivatives (finite, validated) contribute nothing.
  */
+/* The node data of corner k of a located cell, in one channel. */
+static const double *corner_node(const zc_table *t, const cell *c, uint32_t channel, int k)
+{
+    return t->nodes + ((size_t)channel * t->n_zoom * t->n_focus + c->corner[k]) * ZC_TABLE_NODE_WORDS;
+}
+
 #if defined(__GNUC__) && defined(__SSE2__) && !defined(ZC_REAL_FLOAT)
 /* Two doubles in one register (GCC/clang vector extension, SSE2 hosts): the same sums as the
    portable version below, in the same order, kept in registers; with plain arrays the
@@ -437,11 +443,8 @@ static table_v2 load_v2(const double *p)
 
 static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
 {
-    const double *nodes = t->nodes + (size_t)channel * t->n_zoom * t->n_focus * ZC_TABLE_NODE_WORDS;
-    const double *n0 = nodes + c->corner[0] * ZC_TABLE_NODE_WORDS;
-    const double *n1 = nodes + c->corner[1] * ZC_TABLE_NODE_WORDS;
-    const double *n2 = nodes + c->corner[2] * ZC_TABLE_NODE_WORDS;
-    const double *n3 = nodes + c->corner[3] * ZC_TABLE_NODE_WORDS;
+    const double *n0 = corner_node(t, c, channel, 0), *n1 = corner_node(t, c, channel, 1);
+    const double *n2 = corner_node(t, c, channel, 2), *n3 = corner_node(t, c, channel, 3);
     /* lo: words 0, 1; hi: words 2, 3 */
     const table_v2 lo = (load_v2(c->w[0]) * load_v2(n0) + load_v2(c->w[1]) * load_v2(n1)) +
                         (load_v2(c->w[2]) * load_v2(n2) + load_v2(c->w[3]) * load_v2(n3));
@@ -454,11 +457,8 @@ static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
 #else
 static zc_real patch(const zc_table *t, const cell *c, uint32_t channel)
 {
-    const double *nodes = t->nodes + (size_t)channel * t->n_zoom * t->n_focus * ZC_TABLE_NODE_WORDS;
-    const double *n0 = nodes + c->corner[0] * ZC_TABLE_NODE_WORDS;
-    const double *n1 = nodes + c->corner[1] * ZC_TABLE_NODE_WORDS;
-    const double *n2 = nodes + c->corner[2] * ZC_TABLE_NODE_WORDS;
-    const double *n3 = nodes + c->corner[3] * ZC_TABLE_NODE_WORDS;
+    const double *n0 = corner_node(t, c, channel, 0), *n1 = corner_node(t, c, channel, 1);
+    const double *n2 = corner_node(t, c, channel, 2), *n3 = corner_node(t, c, channel, 3);
     zc_real sum[ZC_TABLE_NODE_WORDS];
     int q;
     /* Word by word across the corners: four independent sums, each a two-level tree. */
