@@ -37,8 +37,7 @@ int run(int argc, char **argv)
         std::fputs(kHelp, stdout);
         return 0;
     }
-    if (!args.positional().empty())
-        throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+    args.no_positional();
     const std::string output = args.str("output", "");
     if (output.empty())
         throw UsageError("missing -o GRID.csv");

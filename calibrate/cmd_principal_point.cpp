@@ -33,8 +33,7 @@ int run(int argc, char **argv)
         std::fputs(kHelp, stdout);
         return 0;
     }
-    if (!args.positional().empty())
-        throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+    args.no_positional();
     const std::string path = args.str("observations");
     const double min_extent = args.real("min-extent", 5.0);
     if (!(min_extent >= 0))

@@ -52,8 +52,7 @@ int run_render(int argc, char **argv)
         std::fputs(kHelp, stdout);
         return 0;
     }
-    if (!args.positional().empty())
-        throw zc::UsageError("unexpected argument '" + args.positional()[0] + "'");
+    args.no_positional();
     zc::Target target = zc::read_target(args.str("target"));
     zc::Camera cam;
     std::string size = args.str("size");

@@ -312,8 +312,7 @@ int run(int argc, char **argv)
         std::fputs(kHelp, stdout);
         return 0;
     }
-    if (!args.positional().empty())
-        throw UsageError("unexpected argument '" + args.positional()[0] + "'");
+    args.no_positional();
     Settings st;
     if (args.has("config"))
         read_config(args.str("config"), &st);

@@ -51,6 +51,12 @@ Args::Args(int argc, char **argv, const std::set<std::string> &valued,
     }
 }
 
+void Args::no_positional() const
+{
+    if (!positional_.empty())
+        throw UsageError("unexpected argument '" + positional_[0] + "'");
+}
+
 std::string Args::str(const std::string &name) const
 {
     auto it = values_.find(name);

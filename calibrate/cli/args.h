@@ -25,6 +25,8 @@ class Args {
     bool flag(const std::string &name) const { return flags_.count(name) != 0; }
     bool has(const std::string &name) const { return values_.count(name) != 0; }
     const std::vector<std::string> &positional() const { return positional_; }
+    // For commands that take no positional argument: UsageError naming the first one given.
+    void no_positional() const;
 
     std::string str(const std::string &name) const;                       // required
     std::string str(const std::string &name, const std::string &def) const; // optional

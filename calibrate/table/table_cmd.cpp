@@ -91,8 +91,7 @@ int cmd_build(int argc, char **argv)
         std::fputs(kUsage, stdout);
         return 0;
     }
-    if (!a.positional().empty())
-        throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+    a.no_positional();
     if (!a.has("o"))
         throw UsageError("missing required option -o OUT.zct");
     const std::string grid_path = a.str("grid"), out_path = a.str("o");
