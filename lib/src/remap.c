@@ -12,6 +12,17 @@
 #include "zoomcal/remap.h"
 #include "zc_math.h"
 
+/*
+ * With GCC on x86-64 the 8-bit sampler has a second copy for AVX2 (positions stepped 8
+ * lanes at a time, the pixel pairs read by hardware gathers), chosen at run time
+ * (ZC_DISPATCH); it gives the same output bit for bit (integer arithmetic throughout).
+ * ZC_NO_DISPATCH leaves the portable C alone, as on every other target.
+ */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(ZC_NO_DISPATCH)
+#define ZC_DISPATCH 1
+#include <immintrin.h>
+#endif
+
 #define ZC_BIAS 16384                       /* pixels added before conversion */
 #define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
 #define ZC_NODE_INVALID UINT32_C(0xffffffff)
@@ -205,6 +216,7 @@ typedef struct zc_run {
     size_t row, col, count; /* region row and first column */
     zc_stepper at;
     unsigned char valid, exact, inside, outside; /* outside: every tap of every pixel outside */
+    unsigned char below_top; /* ZC_DISPATCH: inside, and every tap on source row 1 or below */
 } zc_run;
 
 typedef void (*run_fn)(const zc_remap *p, const zc_run *run, void *ctx);
@@ -381,6 +393,9 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, size_t ro
     }
     run->exact = !run->valid && may_sample(p, row, c0, c0 + run->count - 1);
     run->inside = run->valid && xlo >= x_min && xhi < x_end && ylo >= x_min && yhi < y_end;
+#ifdef ZC_DISPATCH
+    run->below_top = run->inside && ylo >= x_min + 65536;
+#endif
     /* a pixel's taps are columns floor(x) and floor(x) + 1: all outside when x < -1 or
        x >= W (likewise rows) */
     run->outside = run->valid && (xhi < x_min - 65536 || xlo >= x_end + 65536 ||
@@ -682,6 +697,7 @@ typedef struct row_ctx {
     unsigned char *dst; /* first pixel of the output row */
     zc_real *xy;
     zc_taps *taps; /* the plan's scratch for inside_u8 */
+    int gather;    /* inside_u8_avx2 may run: AVX2, source offsets within 2^31 */
 } row_ctx;
 
 /* A source pixel of either format, or the constant outside the image. */
@@ -784,6 +800,117 @@ static ZC_NOINLINE void inside_u16(const zc_run *r, const row_ctx *c)
     }
 }
 
+#ifdef ZC_DISPATCH
+/*
+ * inside_u8 for AVX2, same output bit for bit. Eight pixels per step: the 64-bit positions
+ * of each lane advance by exact differences (x(i + 8) - x(i) = 8 dx(i) + 28 ddx, growing by
+ * 64 ddx), the same integers as step_once's. The lanes hold pixels 0 1 4 5 and 2 3 6 7 so
+ * that taking the low halves of the shifted positions gives pixels 0..7 in order. Each
+ * pixel pair is read as the top half of a 4-byte gather that ends on the right-hand tap
+ * (so nothing past the last tap is read; the two bytes before it exist because every tap
+ * is on source row 1 or below: run->below_top). The blend is blend()'s:
+ * top = p00 (256 - fx) + p01 fx (one madd of 16-bit pairs), then
+ * top (256 - fy) + bot fy = 256 top + (bot - top) fy. The pixels after the last multiple
+ * of 8 go to inside_u8.
+ */
+__attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_run *r,
+                                                                       const row_ctx *c)
+{
+    const size_t n8 = r->count & ~(size_t)7;
+    const int stride = (int)c->src_stride;
+    uint8_t *out = c->dst + r->col;
+    const int64_t ddx1 = r->at.ddx, ddy1 = r->at.ddy;
+    /* the bias removed and 2 px more from x: the gather's offset is that of the pair - 2 */
+    const int64_t x0 = r->at.x - ((int64_t)(ZC_BIAS + 2) << 32), dx0 = r->at.dx;
+    const int64_t y0 = r->at.y - ((int64_t)ZC_BIAS << 32), dy0 = r->at.dy;
+    zc_run tail;
+    size_t i;
+    {
+        const __m256i ddx = _mm256_set1_epi64x(64 * ddx1);
+        const __m256i ddy = _mm256_set1_epi64x(64 * ddy1);
+        const __m256i vstride = _mm256_set1_epi32(stride), byte = _mm256_set1_epi32(255);
+        const __m256i w256 = _mm256_set1_epi32(256), round = _mm256_set1_epi32(32768);
+        /* per 32-bit lane: bytes 2 and 3 (the pair) to 16-bit halves */
+        const __m256i pair = _mm256_setr_epi8(2, -1, 3, -1, 6, -1, 7, -1, 10, -1, 11, -1, 14,
+                                              -1, 15, -1, 2, -1, 3, -1, 6, -1, 7, -1, 10, -1,
+                                              11, -1, 14, -1, 15, -1);
+        /* per 128-bit half: byte 0 of each 32-bit lane to bytes 0..3 */
+        const __m256i low = _mm256_setr_epi8(0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1,
+                                             -1, -1, 0, 4, 8, 12, -1, -1, -1, -1, -1, -1, -1,
+                                             -1, -1, -1, -1, -1);
+        /* lanes: pixels 0 1 4 5 and 2 3 6 7; x(j) = x0 + j dx + j(j-1)/2 ddx,
+           x(j + 8) - x(j) = 8 dx + (8 j + 28) ddx */
+#define ZC_AT(v, d, dd, j) ((v) + (j) * (d) + ((j) * ((j)-1) / 2) * (dd))
+#define ZC_D8(d, dd, j) (8 * (d) + (8 * (j) + 28) * (dd))
+        __m256i xa = _mm256_setr_epi64x(ZC_AT(x0, dx0, ddx1, 0), ZC_AT(x0, dx0, ddx1, 1),
+                                        ZC_AT(x0, dx0, ddx1, 4), ZC_AT(x0, dx0, ddx1, 5));
+        __m256i xb = _mm256_setr_epi64x(ZC_AT(x0, dx0, ddx1, 2), ZC_AT(x0, dx0, ddx1, 3),
+                                        ZC_AT(x0, dx0, ddx1, 6), ZC_AT(x0, dx0, ddx1, 7));
+        __m256i ya = _mm256_setr_epi64x(ZC_AT(y0, dy0, ddy1, 0), ZC_AT(y0, dy0, ddy1, 1),
+                                        ZC_AT(y0, dy0, ddy1, 4), ZC_AT(y0, dy0, ddy1, 5));
+        __m256i yb = _mm256_setr_epi64x(ZC_AT(y0, dy0, ddy1, 2), ZC_AT(y0, dy0, ddy1, 3),
+                                        ZC_AT(y0, dy0, ddy1, 6), ZC_AT(y0, dy0, ddy1, 7));
+        __m256i dxa = _mm256_setr_epi64x(ZC_D8(dx0, ddx1, 0), ZC_D8(dx0, ddx1, 1),
+                                         ZC_D8(dx0, ddx1, 4), ZC_D8(dx0, ddx1, 5));
+        __m256i dxb = _mm256_setr_epi64x(ZC_D8(dx0, ddx1, 2), ZC_D8(dx0, ddx1, 3),
+                                         ZC_D8(dx0, ddx1, 6), ZC_D8(dx0, ddx1, 7));
+        __m256i dya = _mm256_setr_epi64x(ZC_D8(dy0, ddy1, 0), ZC_D8(dy0, ddy1, 1),
+                                         ZC_D8(dy0, ddy1, 4), ZC_D8(dy0, ddy1, 5));
+        __m256i dyb = _mm256_setr_epi64x(ZC_D8(dy0, ddy1, 2), ZC_D8(dy0, ddy1, 3),
+                                         ZC_D8(dy0, ddy1, 6), ZC_D8(dy0, ddy1, 7));
+#undef ZC_AT
+#undef ZC_D8
+        for (i = 0; i < n8; i += 8) {
+            /* v >> 16 of each position (bits 16..47), pixels 0..7 */
+            const __m256i xv = _mm256_castps_si256(_mm256_shuffle_ps(
+                _mm256_castsi256_ps(_mm256_srli_epi64(xa, 16)),
+                _mm256_castsi256_ps(_mm256_srli_epi64(xb, 16)), _MM_SHUFFLE(2, 0, 2, 0)));
+            const __m256i yv = _mm256_castps_si256(_mm256_shuffle_ps(
+                _mm256_castsi256_ps(_mm256_srli_epi64(ya, 16)),
+                _mm256_castsi256_ps(_mm256_srli_epi64(yb, 16)), _MM_SHUFFLE(2, 0, 2, 0)));
+            /* x - 2 may be negative: arithmetic shift; |x| < 2^15 */
+            const __m256i off = _mm256_add_epi32(
+                _mm256_mullo_epi32(_mm256_srli_epi32(yv, 16), vstride), _mm256_srai_epi32(xv, 16));
+            const __m256i gt = _mm256_i32gather_epi32((const int *)(const void *)c->src, off, 1);
+            const __m256i gb = _mm256_i32gather_epi32((const int *)(const void *)c->src,
+                                                      _mm256_add_epi32(off, vstride), 1);
+            const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(xv, 8), byte);
+            const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(yv, 8), byte);
+            /* 16-bit halves 256 - fx (low) and fx (high) */
+            const __m256i wx = _mm256_add_epi32(_mm256_sub_epi32(_mm256_slli_epi32(fx, 16), fx), w256);
+            const __m256i top = _mm256_madd_epi16(_mm256_shuffle_epi8(gt, pair), wx);
+            const __m256i bot = _mm256_madd_epi16(_mm256_shuffle_epi8(gb, pair), wx);
+            const __m256i v = _mm256_srli_epi32(
+                _mm256_add_epi32(_mm256_add_epi32(_mm256_slli_epi32(top, 8), round),
+                                 _mm256_mullo_epi32(_mm256_sub_epi32(bot, top), fy)),
+                16);
+            const __m256i b = _mm256_shuffle_epi8(v, low);
+            _mm_storel_epi64((__m128i *)(void *)(out + i),
+                             _mm_unpacklo_epi32(_mm256_castsi256_si128(b),
+                                                _mm256_extracti128_si256(b, 1)));
+            xa = _mm256_add_epi64(xa, dxa);
+            xb = _mm256_add_epi64(xb, dxb);
+            ya = _mm256_add_epi64(ya, dya);
+            yb = _mm256_add_epi64(yb, dyb);
+            dxa = _mm256_add_epi64(dxa, ddx);
+            dxb = _mm256_add_epi64(dxb, ddx);
+            dya = _mm256_add_epi64(dya, ddy);
+            dyb = _mm256_add_epi64(dyb, ddy);
+        }
+    }
+    if (n8 == r->count)
+        return;
+    tail = *r;
+    tail.col += n8;
+    tail.count -= n8;
+    tail.at.x = run_at(r->at.x, r->at.dx, r->at.ddx, n8);
+    tail.at.dx = r->at.dx + (int64_t)n8 * r->at.ddx;
+    tail.at.y = run_at(r->at.y, r->at.dy, r->at.ddy, n8);
+    tail.at.dy = r->at.dy + (int64_t)n8 * r->at.ddy;
+    inside_u8(&tail, c);
+}
+#endif
+
 /* Bilinear sampling of one run: the constant, the fast loops inside the image, or every
    tap checked. */
 static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
@@ -796,6 +923,10 @@ static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
     } else if (r->inside) {
         if (p->cfg.format == ZC_PIXEL_U16)
             inside_u16(r, c);
+#ifdef ZC_DISPATCH
+        else if (c->gather && r->below_top && r->count >= 8)
+            inside_u8_avx2(r, c);
+#endif
         else
             inside_u8(r, c);
     } else {
@@ -884,6 +1015,12 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     ctx.src_stride = src_stride;
     ctx.xy = NULL;
     ctx.taps = (zc_taps *)plan->taps;
+    ctx.gather = 0;
+#ifdef ZC_DISPATCH
+    __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
+    ctx.gather = __builtin_cpu_supports("avx2") && plan->cfg.format == ZC_PIXEL_U8 &&
+                 span_bytes(plan->cfg.src_height, src_stride, src_row) <= 0x7fffffff;
+#endif
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
         load_cell_row(plan, (first_row + r) >> plan->shift);
@@ -917,6 +1054,7 @@ int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
     ctx.dst = NULL;
     ctx.xy = xy;
     ctx.taps = NULL;
+    ctx.gather = 0;
     load_cell_row(plan, row >> plan->shift);
     render_row(plan, row, coords_run, &ctx);
     return ZC_OK;
