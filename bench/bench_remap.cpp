@@ -11,7 +11,10 @@
 //           cv::convertMaps to CV_16SC2; the remap is the same cost, the map is exact, and
 //           its output is compared pixel by pixel with ours.
 // Our time per frame includes all map work (zc_remap_init's step probe and every grid node),
-// because the zoom lens's intrinsics change with every frame.
+// because the zoom lens's intrinsics change with every frame. Ours (the library as linked:
+// the AVX2 sampler where the CPU has it), our portable sampler (remap.c built again with
+// ZC_NO_DISPATCH, bench_remap.mk) and OpenCV's remap run in alternating rounds, so all three
+// see the same load; each round gives a ratio, and the medians are printed.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +28,13 @@
 
 #include "zoomcal/zoomcal.h"
 
+// remap.c built with ZC_NO_DISPATCH, names prefixed zcb_ (bench/bench_remap.mk).
+extern "C" {
+int zcb_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t work_size);
+int zcb_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_stride,
+                   size_t first_row, size_t n_rows, void *dst, size_t dst_size, size_t dst_stride);
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -32,6 +42,12 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0)
 {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
 }
 
 // Median of `reps` timings of f(), milliseconds.
@@ -43,8 +59,7 @@ template <class F> double median_ms(int reps, F f)
         f();
         t.push_back(ms_since(t0));
     }
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+    return median(t);
 }
 
 // The 640x480 test lens of tests/lib/test_remap.c scaled to width w (about 6 px radial and
@@ -159,46 +174,42 @@ void exact_map(const zc_intrinsics &c, int w, int h, cv::Mat &mx, cv::Mat &my)
         }
 }
 
+// One of our two builds rendering whole frames, map work included.
 struct Ours {
-    double frame_ms = 0, init_ms = 0;
-    size_t work_bytes = 0;
-    unsigned step = 0;
-};
-
-Ours run_ours(const zc_intrinsics &c, const cv::Mat &src, cv::Mat &dst, int reps)
-{
-    const int w = src.cols, h = src.rows, band = 16;
+    decltype(&zc_remap_init) init;
+    decltype(&zc_remap_rows) rows;
     zc_remap_config cfg{};
-    cfg.src_cam = cfg.dst_cam = c;
-    cfg.src_width = cfg.dst_width = cfg.roi_width = w;
-    cfg.src_height = cfg.dst_height = cfg.roi_height = h;
-    cfg.format = ZC_PIXEL_U8;
-    cfg.outside = 0;
-    Ours o;
-    o.work_bytes = zc_remap_work_size(w);
-    std::vector<uint64_t> work(o.work_bytes / 8 + 1);
-    zc_remap plan;
-    dst.create(h, w, CV_8UC1);
-    const size_t src_size = src.step * h, dst_size = dst.step * h;
+    std::vector<uint64_t> work;
+    size_t work_bytes = 0;
+    zc_remap plan{};
     bool ok = true;
-    o.frame_ms = median_ms(reps, [&] {
-        ok &= zc_remap_init(&plan, &cfg, work.data(), o.work_bytes) == ZC_OK;
+
+    Ours(decltype(&zc_remap_init) i, decltype(&zc_remap_rows) r, const zc_intrinsics &c, int w,
+         int h)
+        : init(i), rows(r)
+    {
+        cfg.src_cam = cfg.dst_cam = c;
+        cfg.src_width = cfg.dst_width = cfg.roi_width = w;
+        cfg.src_height = cfg.dst_height = cfg.roi_height = h;
+        cfg.format = ZC_PIXEL_U8;
+        cfg.outside = 0;
+        work_bytes = zc_remap_work_size(w);
+        work.resize(work_bytes / 8 + 1);
+    }
+    // One frame in bands of 16 rows: zc_remap_init (the step probe), then every band.
+    void frame(const cv::Mat &src, cv::Mat &dst)
+    {
+        const int h = src.rows, band = 16;
+        dst.create(h, src.cols, CV_8UC1);
+        const size_t src_size = src.step * h, dst_size = dst.step * h;
+        ok &= init(&plan, &cfg, work.data(), work_bytes) == ZC_OK;
         for (int r = 0; r < h; r += band) {
             const int n = std::min(band, h - r);
-            ok &= zc_remap_rows(&plan, src.data, src_size, src.step, r, n, dst.ptr(r),
-                                dst_size - r * dst.step, dst.step) == ZC_OK;
+            ok &= rows(&plan, src.data, src_size, src.step, r, n, dst.ptr(r),
+                       dst_size - r * dst.step, dst.step) == ZC_OK;
         }
-    });
-    o.init_ms = median_ms(reps, [&] {
-        ok &= zc_remap_init(&plan, &cfg, work.data(), o.work_bytes) == ZC_OK;
-    });
-    o.step = plan.step;
-    if (!ok) {
-        std::fprintf(stderr, "bench_remap: zc_remap failed\n");
-        std::exit(1);
     }
-    return o;
-}
+};
 
 // Share of pixels of a and b within 1 grey level.
 double within_one(const cv::Mat &a, const cv::Mat &b)
@@ -210,21 +221,50 @@ double within_one(const cv::Mat &a, const cv::Mat &b)
 
 void bench_size(int w, int h)
 {
-    const int reps = w > 1000 ? 15 : 41;
+    const int reps = w > 1000 ? 25 : 61;
     const zc_intrinsics c = lens_for(w, h);
     const cv::Mat src = make_frame(w, h);
     cv::Mat ours_dst, cv_dst, cv_exact_dst;
 
-    const Ours o = run_ours(c, src, ours_dst, reps);
+    Ours ours(zc_remap_init, zc_remap_rows, c, w, h), portable(zcb_remap_init, zcb_remap_rows, c, w, h);
+    cv::Mat portable_dst;
 
     const Fit fit = fit_opencv(c, w, h);
     cv::Mat m1, m2;
     const double cv_map_ms = median_ms(reps, [&] {
         cv::initUndistortRectifyMap(fit.K, fit.D, cv::Mat(), fit.K, src.size(), CV_16SC2, m1, m2);
     });
-    const double cv_remap_ms = median_ms(reps, [&] {
+    // Alternating rounds: ours, our portable build, OpenCV's remap alone.
+    std::vector<double> t_ours, t_port, t_cv, r_ours, r_port;
+    for (int i = 0; i < reps; i++) {
+        auto t0 = Clock::now();
+        ours.frame(src, ours_dst);
+        const double a = ms_since(t0);
+        t0 = Clock::now();
+        portable.frame(src, portable_dst);
+        const double b = ms_since(t0);
+        t0 = Clock::now();
         cv::remap(src, cv_dst, m1, m2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+        const double r = ms_since(t0);
+        t_ours.push_back(a);
+        t_port.push_back(b);
+        t_cv.push_back(r);
+        r_ours.push_back(a / r);
+        r_port.push_back(b / r);
+    }
+    const double init_ms = median_ms(reps, [&] {
+        ours.ok &= zc_remap_init(&ours.plan, &ours.cfg, ours.work.data(), ours.work_bytes) == ZC_OK;
     });
+    if (!ours.ok || !portable.ok) {
+        std::fprintf(stderr, "bench_remap: zc_remap failed\n");
+        std::exit(1);
+    }
+    if (cv::countNonZero(ours_dst != portable_dst) != 0) {
+        std::fprintf(stderr, "bench_remap: the two builds of the sampler disagree\n");
+        std::exit(1);
+    }
+    const double frame_ms = median(t_ours), portable_ms = median(t_port), cv_remap_ms = median(t_cv);
+    const size_t our_bytes = ours.work_bytes + sizeof(zc_remap);
     const size_t cv_map_bytes = m1.total() * m1.elemSize() + m2.total() * m2.elemSize();
 
     cv::Mat fx, fy, e1, e2;
@@ -236,25 +276,27 @@ void bench_size(int w, int h)
         cv::remap(src, cv_exact_dst, e1, e2, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
     });
 
-    std::printf("-- %dx%d  (our grid step %u px; OpenCV fit residual rms %.4f px, max %.4f px)\n",
-                w, h, o.step, fit.rms_px, fit.max_px);
+    std::printf("-- %dx%d  (our grid step %u px; OpenCV fit residual rms %.4f px, max %.4f px; %d rounds)\n",
+                w, h, ours.plan.step, fit.rms_px, fit.max_px, reps);
     std::printf("   %-44s %9s %9s %12s\n", "", "map ms", "frame ms", "work bytes");
-    std::printf("   %-44s %9.3f %9.3f %12zu\n", "zoomcal remap (frame = map + sampling)", o.init_ms,
-                o.frame_ms, o.work_bytes + sizeof(zc_remap));
+    std::printf("   %-44s %9.3f %9.3f %12zu\n", "zoomcal remap (frame = map + sampling)", init_ms,
+                frame_ms, our_bytes);
+    std::printf("   %-44s %9s %9.3f %12zu\n", "  the same, portable sampler (no AVX2)", "", portable_ms,
+                our_bytes);
     std::printf("   %-44s %9.3f %9.3f %12zu\n", "OpenCV initUndistortRectifyMap+remap, fitted",
                 cv_map_ms, cv_remap_ms, cv_map_bytes);
     std::printf("   %-44s %9.3f %9.3f %12zu\n", "OpenCV exact map (zc_distort_point)+remap",
                 exact_map_ms, cv_exact_remap_ms, cv_map_bytes);
     std::printf("   (our map ms is zc_remap_init's step probe; the grid nodes themselves are computed\n"
                 "    inside zc_remap_rows and counted in its frame ms)\n");
-    std::printf("   ns/pixel: ours %.2f (map work included), OpenCV remap alone %.2f, "
+    std::printf("   ns/pixel: ours %.2f (map work included; portable %.2f), OpenCV remap alone %.2f, "
                 "OpenCV map+remap %.2f\n",
-                1e6 * o.frame_ms / (w * h), 1e6 * cv_remap_ms / (w * h),
+                1e6 * frame_ms / (w * h), 1e6 * portable_ms / (w * h), 1e6 * cv_remap_ms / (w * h),
                 1e6 * (cv_map_ms + cv_remap_ms) / (w * h));
-    std::printf("   ratio ours / OpenCV remap alone: %.2f (target <= 1); ours / OpenCV map+remap: "
-                "%.2f; working memory OpenCV / ours: %.0f x\n",
-                o.frame_ms / cv_remap_ms, o.frame_ms / (cv_map_ms + cv_remap_ms),
-                static_cast<double>(cv_map_bytes) / (o.work_bytes + sizeof(zc_remap)));
+    std::printf("   ratio ours / OpenCV remap alone: %.2f (target <= 1; portable %.2f; median of the rounds' ratios); "
+                "ours / OpenCV map+remap: %.2f; working memory OpenCV / ours: %.0f x\n",
+                median(r_ours), median(r_port), frame_ms / (cv_map_ms + cv_remap_ms),
+                static_cast<double>(cv_map_bytes) / our_bytes);
     std::printf("   output vs OpenCV on the exact map: %.3f %% of pixels within 1 grey level; "
                 "vs the fitted map: %.3f %%\n",
                 within_one(ours_dst, cv_exact_dst), within_one(ours_dst, cv_dst));
