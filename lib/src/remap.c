@@ -698,6 +698,7 @@ typedef struct row_ctx {
     zc_real *xy;
     zc_taps *taps; /* the plan's scratch for inside_u8 */
     int gather;    /* inside_u8_avx2 may run: AVX2, source offsets within 2^31 */
+    long window_max; /* inside_u8_avx2: largest offset of three 16-byte rows in the source */
 } row_ctx;
 
 /* A source pixel of either format, or the constant outside the image. */
@@ -830,6 +831,9 @@ __attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_
         const __m256i ddy = _mm256_set1_epi64x(64 * ddy1);
         const __m256i vstride = _mm256_set1_epi32(stride), byte = _mm256_set1_epi32(255);
         const __m256i w256 = _mm256_set1_epi32(256), round = _mm256_set1_epi32(32768);
+        const __m256i one = _mm256_set1_epi32(1), span_x = _mm256_set1_epi32(12);
+        /* per 32-bit lane: window bytes 2 + cx and 3 + cx to 16-bit halves */
+        const __m256i pick0 = _mm256_set1_epi32((int)0x80038002u);
         /* per 32-bit lane: bytes 2 and 3 (the pair) to 16-bit halves */
         const __m256i pair = _mm256_setr_epi8(2, -1, 3, -1, 6, -1, 7, -1, 10, -1, 11, -1, 14,
                                               -1, 15, -1, 2, -1, 3, -1, 6, -1, 7, -1, 10, -1,
@@ -869,17 +873,47 @@ __attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_
                 _mm256_castsi256_ps(_mm256_srli_epi64(ya, 16)),
                 _mm256_castsi256_ps(_mm256_srli_epi64(yb, 16)), _MM_SHUFFLE(2, 0, 2, 0)));
             /* x - 2 may be negative: arithmetic shift; |x| < 2^15 */
-            const __m256i off = _mm256_add_epi32(
-                _mm256_mullo_epi32(_mm256_srli_epi32(yv, 16), vstride), _mm256_srai_epi32(xv, 16));
-            const __m256i gt = _mm256_i32gather_epi32((const int *)(const void *)c->src, off, 1);
-            const __m256i gb = _mm256_i32gather_epi32((const int *)(const void *)c->src,
-                                                      _mm256_add_epi32(off, vstride), 1);
+            const __m256i ix = _mm256_srai_epi32(xv, 16), iy = _mm256_srli_epi32(yv, 16);
+            const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
+            const int off0 = _mm256_cvtsi256_si32(off);
+            /* columns and rows relative to pixel 0's */
+            const __m256i cx = _mm256_sub_epi32(ix, _mm256_broadcastd_epi32(_mm256_castsi256_si128(ix)));
+            const __m256i cy = _mm256_sub_epi32(iy, _mm256_broadcastd_epi32(_mm256_castsi256_si128(iy)));
+            const __m256i near = _mm256_and_si256(
+                _mm256_cmpeq_epi32(_mm256_min_epu32(cx, span_x), cx),
+                _mm256_cmpeq_epi32(_mm256_min_epu32(cy, one), cy));
+            __m256i tp, bp;
+            if (off0 <= c->window_max && _mm256_movemask_epi8(near) == -1) {
+                /* the 8 pairs lie in 16 bytes from pixel 0's column - 2, on pixel 0's row
+                   or the next: three rows of that window, each pair picked by pshufb */
+                const unsigned char *w = c->src + off0;
+                const __m256i pick = _mm256_add_epi32(_mm256_or_si256(cx, _mm256_slli_epi32(cx, 16)), pick0);
+                const __m256i next = _mm256_cmpeq_epi32(cy, one);
+                const __m256i t0 = _mm256_shuffle_epi8(
+                    _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)w)), pick);
+                const __m256i t1 = _mm256_shuffle_epi8(
+                    _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)(w + stride))),
+                    pick);
+                const __m256i t2 = _mm256_shuffle_epi8(
+                    _mm256_broadcastsi128_si256(
+                        _mm_loadu_si128((const __m128i *)(const void *)(w + 2 * (size_t)stride))),
+                    pick);
+                tp = _mm256_blendv_epi8(t0, t1, next);
+                bp = _mm256_blendv_epi8(t1, t2, next);
+            } else {
+                tp = _mm256_shuffle_epi8(
+                    _mm256_i32gather_epi32((const int *)(const void *)c->src, off, 1), pair);
+                bp = _mm256_shuffle_epi8(_mm256_i32gather_epi32((const int *)(const void *)c->src,
+                                                                _mm256_add_epi32(off, vstride), 1),
+                                         pair);
+            }
+            {
             const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(xv, 8), byte);
             const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(yv, 8), byte);
             /* 16-bit halves 256 - fx (low) and fx (high) */
             const __m256i wx = _mm256_add_epi32(_mm256_sub_epi32(_mm256_slli_epi32(fx, 16), fx), w256);
-            const __m256i top = _mm256_madd_epi16(_mm256_shuffle_epi8(gt, pair), wx);
-            const __m256i bot = _mm256_madd_epi16(_mm256_shuffle_epi8(gb, pair), wx);
+            const __m256i top = _mm256_madd_epi16(tp, wx);
+            const __m256i bot = _mm256_madd_epi16(bp, wx);
             const __m256i v = _mm256_srli_epi32(
                 _mm256_add_epi32(_mm256_add_epi32(_mm256_slli_epi32(top, 8), round),
                                  _mm256_mullo_epi32(_mm256_sub_epi32(bot, top), fy)),
@@ -888,6 +922,7 @@ __attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_
             _mm_storel_epi64((__m128i *)(void *)(out + i),
                              _mm_unpacklo_epi32(_mm256_castsi256_si128(b),
                                                 _mm256_extracti128_si256(b, 1)));
+            }
             xa = _mm256_add_epi64(xa, dxa);
             xb = _mm256_add_epi64(xb, dxb);
             ya = _mm256_add_epi64(ya, dya);
@@ -1020,6 +1055,8 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
     ctx.gather = __builtin_cpu_supports("avx2") && plan->cfg.format == ZC_PIXEL_U8 &&
                  span_bytes(plan->cfg.src_height, src_stride, src_row) <= 0x7fffffff;
+    ctx.window_max = (long)span_bytes(plan->cfg.src_height, src_stride, src_row) -
+                     2 * (long)src_stride - 16;
 #endif
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
