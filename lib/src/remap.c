@@ -22,6 +22,11 @@
 #define ZC_DISPATCH 1
 #include <immintrin.h>
 #endif
+/* On 32-bit ARM (the Cortex-M4F has no SIMD) the 8-bit sampler's chunked loops gain
+   nothing and cost code: one plain loop serves both formats (inside_any). */
+#if defined(__arm__) || defined(__thumb__)
+#define ZC_ONE_SAMPLER 1
+#endif
 
 #define ZC_BIAS 16384                       /* pixels added before conversion */
 #define ZC_COORD_LIMIT 16000                /* |position| beyond this: node invalid */
@@ -39,6 +44,9 @@
 #define ZC_REACH_SAMPLES 9                  /* per side, grid of undistort for the reach */
 #define ZC_COL_VALID 1                      /* column flags, see column_terms */
 #define ZC_COL_FINE 2
+#define ZC_COL_RISKY 4                      /* a third difference down it beyond half its limit */
+#define ZC_COL_EXACT 8                      /* cell n (columns n, n + 1) not interpolated */
+#define ZC_COL_RISKY_ACROSS 16              /* cell n: a third difference across beyond half */
 
 /* Keeps a big frame off the other call paths of its caller (stack bound of remap.h). */
 #if defined(__GNUC__)
@@ -165,9 +173,11 @@ static const uint32_t *held_row(const zc_remap *p, size_t r)
 
 static void column_terms(zc_remap *p, size_t k);
 
+/* Load cell row k (load_cell_row); returns whether its column terms were computed afresh
+   (then its cells are to be checked: check_cells). */
 /* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k, and the
    column terms those of cell row k. */
-static void load_cell_row(zc_remap *p, size_t k)
+static ZC_NOINLINE int load_cell_row(zc_remap *p, size_t k)
 {
     const size_t lo = k > 0 ? k - 1 : 0;
     const size_t hi = k + 2 < p->node_rows ? k + 2 : p->node_rows - 1;
@@ -182,8 +192,10 @@ static void load_cell_row(zc_remap *p, size_t k)
         node_row(p, r, p->slot[i]);
         p->slot_row[i] = r;
     }
-    if (p->terms_row != k)
-        column_terms(p, k);
+    if (p->terms_row == k)
+        return 0;
+    column_terms(p, k);
+    return 1;
 }
 
 /* ------------------------------------------------------------------ runs */
@@ -247,16 +259,27 @@ static int steep(int64_t a, int64_t b, unsigned shift)
  * neighbours) is beyond ZC_D3_LIMIT. On an edge, with one neighbour, there is no third
  * difference: there the one second difference must be within 16 ZC_D3_LIMIT, 17 px (a
  * random sweep of extreme output cameras found edge cells curved beyond it 190 levels
- * off; ordinary ones stay far below). Inlined: a frame of its own would deepen the remap calls beyond
- * remap.h's stack bound.
+ * off; ordinary ones stay far below). *risky |= whether the third difference (or the edge's
+ * second) is beyond half its limit (see check_cells). Inlined: a frame of its own would
+ * deepen the remap calls beyond remap.h's stack bound.
  */
 static ZC_ALWAYS_INLINE int curvature(int64_t am, int have_am, int64_t a, int64_t b,
-                                      int64_t bp, int have_bp, unsigned shift, int64_t *s2)
+                                      int64_t bp, int have_bp, unsigned shift, int64_t *s2,
+                                      int *risky)
 {
     const int64_t lo = have_am ? am - 2 * a + b : 0, hi = have_bp ? a - 2 * b + bp : 0;
     const int64_t v = have_am && have_bp ? (hi - lo) * 16 : lo + hi;
     *s2 = have_am && have_bp ? lo + hi : 2 * (lo + hi);
+    *risky |= v > 8 * ZC_D3_LIMIT || -v > 8 * ZC_D3_LIMIT;
     return !steep(a, b, shift) && !(v > 16 * ZC_D3_LIMIT || -v > 16 * ZC_D3_LIMIT);
+}
+
+/* curvature() out of line, for column_terms (not on the deep paths, see curvature). */
+static ZC_NOINLINE int curvature_of(const uint32_t *am, const uint32_t *a, const uint32_t *b,
+                                    const uint32_t *bp, unsigned shift, int64_t *s2, int *risky)
+{
+    return curvature(am != NULL ? *am : 0, am != NULL, *a, *b, bp != NULL ? *bp : 0, bp != NULL,
+                     shift, s2, risky);
 }
 
 /* The node rows k-1 .. k+2 around cell row k (loaded), NULL where absent. */
@@ -277,24 +300,48 @@ static void cell_row_nodes(const zc_remap *p, size_t k, const uint32_t *rows[4])
  */
 static void column_terms(zc_remap *p, size_t k)
 {
-    const uint32_t *rows[4];
+    const uint32_t *const *rows = p->rows;
     size_t n;
     int c;
-    cell_row_nodes(p, k, rows);
+    cell_row_nodes(p, k, p->rows);
     for (n = 0; n < p->nodes; n++) {
         unsigned char flags = 0;
         if (node_valid(rows[1], n) && node_valid(rows[2], n)) {
             const int have_am = node_valid(rows[0], n), have_bp = node_valid(rows[3], n);
+            int risky = 0;
             flags = ZC_COL_VALID | ZC_COL_FINE;
-            for (c = 0; c < 2; c++) {
-                const int64_t A = rows[1][2 * n + c], B = rows[2][2 * n + c];
-                const int64_t Am = have_am ? rows[0][2 * n + c] : 0;
-                const int64_t Bp = have_bp ? rows[3][2 * n + c] : 0;
-                if (!curvature(Am, have_am, A, B, Bp, have_bp, p->shift, &p->terms[2 * n + c]))
+            for (c = 0; c < 2; c++)
+                if (!curvature_of(have_am ? &rows[0][2 * n + c] : NULL, &rows[1][2 * n + c],
+                                  &rows[2][2 * n + c], have_bp ? &rows[3][2 * n + c] : NULL,
+                                  p->shift, &p->terms[2 * n + c], &risky))
                     flags = ZC_COL_VALID;
-            }
+            if (risky)
+                flags |= ZC_COL_RISKY;
         }
         p->column[n] = flags;
+    }
+    /* across each cell on its two node rows: a cell is interpolated on all of its rows or
+       on none (a row-by-row choice left rows just inside the limits beside rows beyond
+       them, where the higher terms are largest) */
+    for (n = 0; n + 1 < p->nodes; n++) {
+        int risky = 0, fine = 1, e;
+        if (!(p->column[n] & p->column[n + 1] & ZC_COL_FINE))
+            continue;
+        for (e = 1; e <= 2; e++) {
+            const uint32_t *row = rows[e];
+            const int have_am = n > 0 && node_valid(row, n - 1);
+            const int have_bp = n + 2 < p->nodes && node_valid(row, n + 2);
+            for (c = 0; c < 2; c++) {
+                int64_t s2;
+                fine &= curvature_of(have_am ? &row[2 * (n - 1) + c] : NULL, &row[2 * n + c],
+                                     &row[2 * (n + 1) + c], have_bp ? &row[2 * (n + 2) + c] : NULL,
+                                     p->shift, &s2, &risky);
+            }
+        }
+        if (!fine)
+            p->column[n] |= ZC_COL_EXACT;
+        if (risky)
+            p->column[n] |= ZC_COL_RISKY_ACROSS;
     }
     p->terms_row = k;
 }
@@ -321,12 +368,12 @@ static int vertical(const zc_remap *p, const uint32_t *a, const uint32_t *b, siz
 /* A node column's value at row t of the cell row; not fine where the grid does not
    represent the mapping down the column (the cells beside it are then not interpolated,
    see make_run; the value still serves their neighbours' curvature terms). */
-static zc_vnode vnode(const zc_remap *p, const uint32_t *const *rows, size_t n, uint32_t t)
+static zc_vnode vnode(const zc_remap *p, size_t n, uint32_t t)
 {
     zc_vnode v = {0, 0, 0, 0};
     if (n < p->nodes && (p->column[n] & ZC_COL_VALID)) {
-        v.valid = vertical(p, rows[1], rows[2], n, 0, t, &v.x) &&
-                  vertical(p, rows[1], rows[2], n, 1, t, &v.y);
+        v.valid = vertical(p, p->rows[1], p->rows[2], n, 0, t, &v.x) &&
+                  vertical(p, p->rows[1], p->rows[2], n, 1, t, &v.y);
         v.fine = v.valid && (p->column[n] & ZC_COL_FINE);
     }
     return v;
@@ -347,7 +394,8 @@ static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, i
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
     const int64_t Pm = c ? w[0].y : w[0].x, Pp = c ? w[3].y : w[3].x;
     int64_t S2, bulge;
-    if (!curvature(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift, &S2))
+    int risky = 0;
+    if (!curvature(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift, &S2, &risky))
         return 0;
     bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
     *x0 = P0 * 65536;
@@ -382,13 +430,13 @@ static void make_run(const zc_remap *p, const zc_vnode w[4], size_t n, size_t ro
     run->row = row;
     run->col = c0;
     run->count = (c1 < p->cfg.roi_width ? c1 : p->cfg.roi_width) - c0;
-    run->valid = w[1].fine && w[2].fine &&
+    run->valid = w[1].fine && w[2].fine && !(p->column[n] & ZC_COL_EXACT) &&
                  horizontal(w, 0, p->shift, &run->at.x, &run->at.dx, &run->at.ddx, &xlo, &xhi) &&
                  horizontal(w, 1, p->shift, &run->at.y, &run->at.dy, &run->at.ddy, &ylo, &yhi);
     if (!run->valid) {
-        /* a fixed position stepped harmlessly by the loops that ignore it */
-        zc_stepper none = {0, 0, 0, 0, 0, 0};
-        run->at = none;
+        /* a fixed position stepped harmlessly by the loops that ignore it (set field by
+           field: a zero struct on the stack would deepen every caller's frame) */
+        run->at.x = run->at.dx = run->at.ddx = run->at.y = run->at.dy = run->at.ddy = 0;
         xlo = xhi = ylo = yhi = 0;
     }
     run->exact = !run->valid && may_sample(p, row, c0, c0 + run->count - 1);
@@ -415,13 +463,11 @@ static ZC_NOINLINE size_t walk_row(const zc_remap *p, size_t row, size_t n0, run
 {
     const size_t k = row >> p->shift;
     const uint32_t t = (uint32_t)(row - (k << p->shift));
-    const uint32_t *rows[4];
     const size_t cells = p->nodes - 1;
     zc_vnode w[4];
     size_t n;
-    cell_row_nodes(p, k, rows);
     for (n = 0; n < 4; n++)
-        w[n] = vnode(p, rows, n0 + n - 1, t); /* n0 - 1 wraps for n0 = 0: invalid */
+        w[n] = vnode(p, n0 + n - 1, t); /* n0 - 1 wraps for n0 = 0: invalid */
     for (n = n0; n < cells && (n << p->shift) < p->cfg.roi_width; n++) {
         make_run(p, w, n, row, run);
         if (run->exact)
@@ -430,7 +476,7 @@ static ZC_NOINLINE size_t walk_row(const zc_remap *p, size_t row, size_t n0, run
         w[0] = w[1];
         w[1] = w[2];
         w[2] = w[3];
-        w[3] = vnode(p, rows, n + 3, t);
+        w[3] = vnode(p, n + 3, t);
     }
     return SIZE_MAX;
 }
@@ -462,6 +508,26 @@ static int64_t run_at(int64_t x, int64_t dx, int64_t ddx, size_t i)
     return x + (int64_t)i * dx + (int64_t)(i * (i - 1) / 2) * ddx;
 }
 
+/* Position of pixel i of run r as the sampler uses it (1/256 px), o-xy source pixels. */
+static void sampled_at(const zc_run *r, size_t i, zc_real *col, zc_real *row)
+{
+    *col = (zc_real)((uint32_t)(run_at(r->at.x, r->at.dx, r->at.ddx, i) >> 16) >> 8) / 256 - ZC_BIAS;
+    *row = (zc_real)((uint32_t)(run_at(r->at.y, r->at.dy, r->at.ddy, i) >> 16) >> 8) / 256 - ZC_BIAS;
+}
+
+/* The run of cell n on region row `row` (its cell row loaded), as walk_row builds it; a
+   frame of its own, so that its node window is gone when probe_cell solves the model. */
+static ZC_NOINLINE void cell_run(const zc_remap *p, size_t row, size_t n, zc_run *r)
+{
+    const size_t k = row >> p->shift;
+    const uint32_t t = (uint32_t)(row - (k << p->shift));
+    zc_vnode w[4];
+    size_t i;
+    for (i = 0; i < 4; i++)
+        w[i] = vnode(p, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
+    make_run(p, w, n, row, r);
+}
+
 /* Does bilinear sampling at source (col, row) read any pixel of the image? */
 static int samples_image(const zc_remap *p, zc_real col, zc_real row)
 {
@@ -482,19 +548,16 @@ static int samples_image(const zc_remap *p, zc_real col, zc_real row)
  * cell straddling a fold in a way that matters (the model is not invertible at a probe
  * point that samples the image).
  */
-static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
+static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n, int strict)
 {
-    const size_t k = row >> p->shift, q = p->step / 4;
-    const uint32_t t = (uint32_t)(row - (k << p->shift));
-    const uint32_t *rows[4];
-    zc_vnode w[4];
+    const size_t q = p->step / 4;
+    const uint32_t t = (uint32_t)(row & (p->step - 1));
     zc_run r;
     size_t i;
     zc_real worst = 0;
-    cell_row_nodes(p, k, rows);
-    for (i = 0; i < 4; i++)
-        w[i] = vnode(p, rows, n + i - 1, t); /* n - 1 wraps for n = 0: out of range, invalid */
-    make_run(p, w, n, row, &r);
+    cell_run(p, row, n, &r);
+    if (strict && r.valid && r.outside) /* no tap in the image: nothing to be wrong about */
+        return 0;
     if (!r.valid) /* the constant is right; per-pixel work is right but slow: a finer grid? */
         return r.exact ? -1 : 0;
     for (i = 0; i < r.count; i++) {
@@ -511,11 +574,10 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
                 continue;
             return -1;
         }
-        ic = (zc_real)((uint32_t)(run_at(r.at.x, r.at.dx, r.at.ddx, i) >> 16) >> 8) / 256 - ZC_BIAS;
-        ir = (zc_real)((uint32_t)(run_at(r.at.y, r.at.dy, r.at.ddy, i) >> 16) >> 8) / 256 - ZC_BIAS;
+        sampled_at(&r, i, &ic, &ir);
         /* both positions sample nothing of the image: the pixel is the constant either way
            (near a fold, where the inverse is steep, the error may be large there) */
-        if (!samples_image(p, col, row_e) && !samples_image(p, ic, ir))
+        if (!strict && !samples_image(p, col, row_e) && !samples_image(p, ic, ir))
             continue;
         ec = ic - col;
         er = ir - row_e;
@@ -524,6 +586,42 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n)
             worst = e;
     }
     return worst;
+}
+
+
+/*
+ * Check the cells of cell row k (loaded, its column terms just computed) where a third
+ * difference down a node column or across the cell (column_terms) is beyond half its
+ * limit: the probe's points of the cell (probe_cell), strictly (a point counts even where
+ * it samples nothing of the image: its error stands for the cell's). The third differences
+ * bound a cubic term's error, but near a fold every higher term grows as fast as the third:
+ * a sweep of 104 pincushion lenses and output cameras with the fold in view found errors up
+ * to 0.031 px without this check, every pixel beyond 0.018 px in a cell with a third
+ * difference beyond half the limit. A cell off by more than ZC_REMAP_PROBE_TOL_PX (or whose
+ * model is not invertible at a point) is rendered per pixel (ZC_COL_EXACT), which the step
+ * probe counts against the step, so the grid gets finer there first.
+ */
+static ZC_NOINLINE void check_cells(zc_remap *p, size_t k)
+{
+    const size_t q = p->step / 4;
+    size_t n, j;
+    for (j = 1; j <= 3 && (k << p->shift) + j * q < p->cfg.roi_height; j++)
+        for (n = 0; n + 1 < p->nodes && (n << p->shift) < p->cfg.roi_width; n++) {
+            zc_real e;
+            if (!((p->column[n] & (ZC_COL_RISKY | ZC_COL_RISKY_ACROSS)) ||
+                  (p->column[n + 1] & ZC_COL_RISKY)))
+                continue;
+            e = probe_cell(p, (k << p->shift) + j * q, n, 1);
+            if (e < 0 || e > (zc_real)ZC_REMAP_PROBE_TOL_PX)
+                p->column[n] |= ZC_COL_EXACT;
+        }
+}
+
+/* Load cell row k; check its cells when its column terms are new. */
+static ZC_ALWAYS_INLINE void prepare_cell_row(zc_remap *p, size_t k)
+{
+    if (load_cell_row(p, k))
+        check_cells(p, k);
 }
 
 /*
@@ -553,7 +651,7 @@ static int step_is_fine(zc_remap *p, unsigned shift, int last)
         const size_t k = (cy - 1) * j / (ZC_PROBE_ROWS - 1);
         if (j + 1 < ZC_PROBE_ROWS && k == (cy - 1) * (j + 1) / (ZC_PROBE_ROWS - 1))
             continue; /* fewer cell rows than probed rows */
-        load_cell_row(p, k);
+        prepare_cell_row(p, k);
         for (i = 0; i <= 4; i++) { /* the region's first row, step/4 .. 3 step/4, its last */
             const size_t row = i == 0 ? 0 : i < 4 ? (k << shift) + i * (p->step / 4)
                                                   : p->cfg.roi_height - 1;
@@ -563,7 +661,7 @@ static int step_is_fine(zc_remap *p, unsigned shift, int last)
                 zc_real e;
                 if (n % (cells / ZC_PROBE_CELLS + 1) != 0 && n + 1 != cells)
                     continue;
-                e = probe_cell(p, row, n);
+                e = probe_cell(p, row, n, 0);
                 if (e > (zc_real)ZC_REMAP_PROBE_TOL_PX || (e < 0 && !last))
                     return 0;
             }
@@ -584,22 +682,32 @@ static unsigned log2_of(unsigned v)
 
 /*
  * p->reach = {xu min, xu max, yu min, yu max}: a box holding every ideal point whose
- * observed position samples the source, i.e. lies in (-1, W) x (-1, H) (o-xy). Such a
- * point is the undistortion q - d(q) of its observed position q (zc_distort_point accepts
- * only roots of that), so the box bounds the undistortion of the rectangle. It is
- * evaluated on a grid of n + 1 = ZC_REACH_SAMPLES points per side (spacing w / n, h / n)
- * and widened by how far the undistortion of a point of a grid cell can be from that of
- * its nearest node: at most (1 + |J|) (w + h) / (2 n), |J| the largest row sum of d's
- * Jacobian over the cell. d is a smooth polynomial at the scale of a cell, so |J| is taken
- * as twice the largest at the nodes and the bound doubled again: (1 + 2 |J|) (w + h) / n,
- * plus 1 px for Newton's tolerance. Unbounded where d is not finite.
+ * observed position samples the source, i.e. lies in R = (-1, W) x (-1, H) (o-xy). Such a
+ * point is the undistortion u(q) = q - d(q) of its observed position q (zc_distort_point
+ * accepts only roots of that), so the box bounds u(R). u is evaluated on a grid of
+ * n + 1 = ZC_REACH_SAMPLES points per side of R (spacing w / n, h / n), and the box of the
+ * samples widened:
+ * - Where u is one-to-one on R and monotone along its sides (at every sample
+ *   det(I - J) > 0, 1 - J_xx > 0 and 1 - J_yy > 0, J d's Jacobian), u(R) is a disc bounded
+ *   by u of R's border, so its extremes lie there. Along the bottom and top sides xu only
+ *   grows: its extremes there are corners, which are samples. Along the left and right
+ *   sides xu moves only through J_xy, so between two samples by at most |J_xy| h / (2 n):
+ *   with |J_xy| taken as twice the largest at the samples (d is a smooth polynomial at that
+ *   scale) and the bound doubled again, xu is widened by 2 |J_xy| h / n, yu likewise by
+ *   2 |J_yx| w / n, plus 1 px for Newton's tolerance: a few px for the lenses of the tests.
+ * - Otherwise (a fold in the source) by how far u of a point of a grid cell can be from
+ *   that of its nearest node, likewise (1 + 2 |J|) (w + h) / n plus 1 px, |J| the largest
+ *   row sum of J: about 170 px for the same lenses.
+ * Unbounded where d is not finite. Every output pixel in the widening whose cell the grid
+ * cannot interpolate is solved per pixel, so the first bound, where it holds, saves up to
+ * thousands of Newton solves a frame for output cameras much wider than the lens.
  */
 static ZC_NOINLINE void source_reach(zc_remap *p)
 {
     const zc_real size[2] = {(zc_real)p->cfg.src_width + 1, (zc_real)p->cfg.src_height + 1};
     const zc_real n = ZC_REACH_SAMPLES - 1, far = ZC_C(1e30);
-    zc_real jmax = 0, margin;
-    int i, k;
+    zc_real jmax = 0, jcross[2] = {0, 0}, margin;
+    int i, k, one_to_one = 1;
     for (k = 0; k < 4; k++)
         p->reach[k] = k & 1 ? -far : far;
     for (i = 0; i < ZC_REACH_SAMPLES * ZC_REACH_SAMPLES; i++) {
@@ -610,21 +718,27 @@ static ZC_NOINLINE void source_reach(zc_remap *p)
             jmax = far;
             continue;
         }
+        one_to_one &= 1 - J[0] > 0 && 1 - J[3] > 0 && (1 - J[0]) * (1 - J[3]) - J[1] * J[2] > 0;
         for (k = 0; k < 2; k++) {
             const zc_real u = q[k] - d[k], jk = ZC_FABS(J[2 * k]) + ZC_FABS(J[2 * k + 1]);
             if (!ZC_FINITE(u) || !(jk <= far))
                 jmax = far; /* unbounded: every ideal point may sample the source */
             else if (jk > jmax)
                 jmax = jk;
+            if (ZC_FABS(J[k ? 2 : 1]) > jcross[k]) /* J_xy, J_yx */
+                jcross[k] = ZC_FABS(J[k ? 2 : 1]);
             if (u < p->reach[2 * k])
                 p->reach[2 * k] = u;
             if (u > p->reach[2 * k + 1])
                 p->reach[2 * k + 1] = u;
         }
     }
-    margin = (1 + 2 * jmax) * (size[0] + size[1]) / n + 1; /* about 2e32 at most: finite */
-    for (k = 0; k < 4; k++)
+    one_to_one &= jmax < far;
+    for (k = 0; k < 4; k++) {
+        margin = one_to_one ? 2 * jcross[k / 2] * size[1 - k / 2] / n + 1
+                            : (1 + 2 * jmax) * (size[0] + size[1]) / n + 1; /* <= 2e32: finite */
         p->reach[k] += k & 1 ? margin : -margin;
+    }
 }
 
 static int dst_camera_ok(const zc_intrinsics *d)
@@ -697,8 +811,10 @@ typedef struct row_ctx {
     unsigned char *dst; /* first pixel of the output row */
     zc_real *xy;
     zc_taps *taps; /* the plan's scratch for inside_u8 */
-    int gather;    /* inside_u8_avx2 may run: AVX2, source offsets within 2^31 */
+#ifdef ZC_DISPATCH
+    int gather;      /* inside_u8_avx2 may run: AVX2, source offsets within 2^31 */
     long window_max; /* inside_u8_avx2: largest offset of three 16-byte rows in the source */
+#endif
 } row_ctx;
 
 /* A source pixel of either format, or the constant outside the image. */
@@ -749,6 +865,30 @@ static ZC_NOINLINE void border_run(const zc_remap *p, const zc_run *r, const row
         sample_at(p, c, r->col + i, (uint32_t)(s.x >> 16), (uint32_t)(s.y >> 16));
 }
 
+#ifdef ZC_ONE_SAMPLER
+/* A run wholly inside the image, either format: one loop, the bias removed once; the same
+   output as inside_u8 and inside_u16. */
+static ZC_NOINLINE void inside_any(const zc_remap *p, const zc_run *r, const row_ctx *c)
+{
+    zc_stepper s = r->at;
+    size_t i;
+    s.x -= (int64_t)ZC_BIAS << 32;
+    s.y -= (int64_t)ZC_BIAS << 32;
+    for (i = 0; i < r->count; i++, step_once(&s)) {
+        const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);
+        const unsigned char *r0 = c->src + (yv >> 16) * c->src_stride, *r1 = r0 + c->src_stride;
+        const size_t x = xv >> 16;
+        uint32_t v;
+        if (p->cfg.format == ZC_PIXEL_U16)
+            v = blend(((const uint16_t *)r0)[x], ((const uint16_t *)r0)[x + 1],
+                      ((const uint16_t *)r1)[x], ((const uint16_t *)r1)[x + 1], (xv >> 8) & 255,
+                      (yv >> 8) & 255);
+        else
+            v = blend(r0[x], r0[x + 1], r1[x], r1[x + 1], (xv >> 8) & 255, (yv >> 8) & 255);
+        put_pixel(p, c, r->col + i, v);
+    }
+}
+#else
 /*
  * An 8-bit run wholly inside the image, ZC_CHUNK pixels at a time in two loops: a gather
  * (positions stepped, the two pixel pairs read as 16-bit values, weights kept) into the
@@ -800,6 +940,7 @@ static ZC_NOINLINE void inside_u16(const zc_run *r, const row_ctx *c)
         out[i] = (uint16_t)blend(r0[0], r0[1], r1[0], r1[1], (xv >> 8) & 255, (yv >> 8) & 255);
     }
 }
+#endif
 
 #ifdef ZC_DISPATCH
 /*
@@ -956,6 +1097,9 @@ static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
         for (i = r->col; i < r->col + r->count; i++)
             put_pixel(p, c, i, p->cfg.outside);
     } else if (r->inside) {
+#ifdef ZC_ONE_SAMPLER
+        inside_any(p, r, c);
+#else
         if (p->cfg.format == ZC_PIXEL_U16)
             inside_u16(r, c);
 #ifdef ZC_DISPATCH
@@ -964,6 +1108,7 @@ static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
 #endif
         else
             inside_u8(r, c);
+#endif
     } else {
         border_run(p, r, c);
     }
@@ -1050,7 +1195,6 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     ctx.src_stride = src_stride;
     ctx.xy = NULL;
     ctx.taps = (zc_taps *)plan->taps;
-    ctx.gather = 0;
 #ifdef ZC_DISPATCH
     __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
     ctx.gather = __builtin_cpu_supports("avx2") && plan->cfg.format == ZC_PIXEL_U8 &&
@@ -1060,7 +1204,7 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
 #endif
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
-        load_cell_row(plan, (first_row + r) >> plan->shift);
+        prepare_cell_row(plan, (first_row + r) >> plan->shift);
         render_row(plan, first_row + r, sample_run, &ctx);
     }
     return ZC_OK;
@@ -1091,8 +1235,10 @@ int zc_remap_source_coords(zc_remap *plan, size_t row, zc_real *xy, size_t n_xy)
     ctx.dst = NULL;
     ctx.xy = xy;
     ctx.taps = NULL;
+#ifdef ZC_DISPATCH
     ctx.gather = 0;
-    load_cell_row(plan, row >> plan->shift);
+#endif
+    prepare_cell_row(plan, row >> plan->shift);
     render_row(plan, row, coords_run, &ctx);
     return ZC_OK;
 }

@@ -471,6 +471,35 @@ static void fold_in_view_is_constant_beyond_and_accurate_before(void **state)
     free(img);
 }
 
+static void strong_pincushion_with_fold_in_view_within_0_02_px(void **state)
+{
+    /* Pincushion lenses (a1 0.015 .. 0.04) through output cameras 1.4 .. 3.2 x wider: the
+       fold lies a few cells beyond the source's corners, where every higher term of the
+       inverse grows as fast as the third and the third-difference bound alone is not
+       enough: before check_cells the fourth case was off by 0.030 px (and a sweep of 104
+       such set-ups by up to 0.031 px; now 0.0177 px). Positions within 0.02 px wherever
+       they sample the source, at whatever step the probe picks. */
+    static const double cases[][2] = {{0.015, 250}, {0.02, 250}, {0.03, 500},
+                                      {0.035, 300}, {0.04, 250}, {0.04, 300}};
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        zc_remap_config c = config_for(vga_lens(), 640, 480, ZC_PIXEL_U8);
+        unsigned step;
+        double e;
+        c.src_cam.a1 = cases[i][0];
+        c.src_cam.a2 = c.src_cam.a3 = 0;
+        c.dst_cam = c.src_cam;
+        c.dst_cam.fx = cases[i][1];
+        c.dst_cam.fy = cases[i][1] * 1.006;
+        e = worst_coordinate_error_of(&c, &step, 1);
+        print_message("      a1 %.3f, output f %.0f: grid step %u, worst error where it matters "
+                      "%.5f px\n",
+                      cases[i][0], cases[i][1], step, e);
+        assert_true(e <= 0.02);
+    }
+}
+
 static void tiny_images_and_extreme_output_cameras(void **state)
 {
     /* 1 x 1 .. 3 x 2 sources and regions (a single grid cell, nodes beyond the image):
@@ -758,6 +787,7 @@ int main(void)
         cmocka_unit_test(roi_matches_exact_reference),
         cmocka_unit_test(other_output_camera_and_constant_outside),
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
+        cmocka_unit_test(strong_pincushion_with_fold_in_view_within_0_02_px),
         cmocka_unit_test(tiny_images_and_extreme_output_cameras),
         cmocka_unit_test(steep_cells_exact_at_every_output_scale),
         cmocka_unit_test(edge_cells_of_a_coarse_grid_match_reference),

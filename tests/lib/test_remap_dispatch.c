@@ -81,7 +81,8 @@ static zc_remap_config config_for(zc_intrinsics cam, size_t w, size_t h)
 static int both_agree(const zc_remap_config *cfg, const unsigned char *src, size_t src_size,
                       size_t src_stride, size_t band)
 {
-    const size_t ws = zc_remap_work_size(cfg->roi_width), stride = cfg->roi_width + 5;
+    const size_t bpp = cfg->format == ZC_PIXEL_U16 ? 2 : 1;
+    const size_t ws = zc_remap_work_size(cfg->roi_width), stride = (cfg->roi_width + 5) * bpp;
     const size_t out_size = stride * cfg->roi_height;
     void *wa = malloc(ws), *wb = malloc(ws);
     unsigned char *a = malloc(out_size), *b = malloc(out_size);
@@ -117,6 +118,9 @@ static int both_agree(const zc_remap_config *cfg, const unsigned char *src, size
 static void report_isa(void **state)
 {
     (void)state;
+#ifdef ZC_ONE_SAMPLER
+    print_message("against remap.c built with ZC_ONE_SAMPLER (32-bit ARM's sampler)\n");
+#endif
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) /* remap.c's ZC_DISPATCH */
     __builtin_cpu_init();
     if (!__builtin_cpu_supports("avx2"))
@@ -124,6 +128,29 @@ static void report_isa(void **state)
 #else
     print_message("no ZC_DISPATCH on this compiler/target: one sampler only\n");
 #endif
+}
+
+/* A 16-bit frame (the same texture times 257, strided): the formats share the run logic. */
+static void u16_frame_agrees(void **state)
+{
+    const size_t w = 640, h = 480, stride = 2 * w + 6, size = stride * h;
+    unsigned char *src = calloc(1, size), *tmp = calloc(1, w * h);
+    zc_remap_config cfg = config_for(vga, w, h);
+    size_t i, j;
+    (void)state;
+    assert_non_null(src);
+    assert_non_null(tmp);
+    fill(tmp, w, h, w);
+    for (j = 0; j < h; j++)
+        for (i = 0; i < w; i++)
+            ((uint16_t *)(void *)(src + j * stride))[i] = (uint16_t)(tmp[j * w + i] * 257);
+    cfg.format = ZC_PIXEL_U16;
+    cfg.outside = 4321;
+    cfg.dst_cam.fx *= 0.9;
+    cfg.dst_cam.fy *= 0.9;
+    assert_int_equal(both_agree(&cfg, src, size, stride, 16), ZC_OK);
+    free(src);
+    free(tmp);
 }
 
 /* Full frames, the lens's own camera: nearly every run goes through the fast sampler. */
@@ -238,6 +265,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(report_isa),
         cmocka_unit_test(full_frames_agree),
+        cmocka_unit_test(u16_frame_agrees),
         cmocka_unit_test(random_cameras_agree),
         cmocka_unit_test(source_between_unmapped_pages),
     };

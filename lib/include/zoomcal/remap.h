@@ -110,6 +110,7 @@ typedef struct zc_remap {
     int64_t *terms;           /* per node column: curvature terms of the cell row */
     unsigned char *column;    /* per node column: flags of the cell row */
     size_t terms_row;         /* cell row they hold, or SIZE_MAX */
+    const uint32_t *rows[4];  /* its node rows k-1 .. k+2 (slots), NULL where absent */
     size_t slot_row[4];       /* node row held by each slot, or SIZE_MAX */
     size_t nodes;             /* grid nodes per row */
     size_t node_rows;         /* rows of grid nodes */
