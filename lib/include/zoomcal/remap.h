@@ -42,17 +42,26 @@
  *   output camera far wider than the lens), one whose third differences (from the
  *   neighbouring nodes) bound the interpolation error above 0.0085 px down or across, or
  *   an edge cell (a neighbouring node on one side only, where no third difference exists)
- *   whose one second difference there exceeds 17 px. If no pixel of such a cell can
- *   sample the source (its ideal points lie outside a box bounding the undistortion of
- *   the source rectangle widened by one pixel, computed at init from 81 evaluations of
- *   zc_distortion and a margin for what lies between them), it gets the constant
+ *   whose one second difference there exceeds 17 px. The checks across a cell are made on
+ *   both of its node rows, so a cell is interpolated on all of its rows or on none. A cell
+ *   with a third difference beyond half its limit is also checked, once per frame, at the
+ *   probe's points against the exact model and not interpolated if off by more than
+ *   ZC_REMAP_PROBE_TOL_PX there: near a fold every higher term of the inverse grows as
+ *   fast as the third, which bounds only a cubic term's error. If no pixel of a cell not
+ *   interpolated can sample the source (its ideal points lie outside a box bounding the
+ *   undistortion of the source rectangle widened by one pixel, computed at init from 81
+ *   evaluations of zc_distortion and a margin for what lies between them: a few px where
+ *   the model is one-to-one on the source, about 170 px otherwise), it gets the constant
  *   `outside`; otherwise each of its pixels is computed exactly (zc_distort_point per
  *   pixel, then the same 1/256 px rounding and bilinear sampling, the constant where the
  *   model is not invertible). The step probe counts such per-pixel cells as failing at
  *   all but the smallest step, so a finer grid is preferred where it can interpolate them.
- *   Ordinary lenses and output cameras never take that path (measured: no per-pixel cell for the lenses of tests/lib/test_remap.c
- *   and bench/bench_remap.cpp at 640x480 .. 1920x1080, output focal lengths 0.15x .. 2x
- *   the lens's); such a cell costs a Newton solve per pixel.
+ *   Ordinary lenses and output cameras rarely take that path (measured for the lenses of
+ *   tests/lib/test_remap.c and bench/bench_remap.cpp at 640x480 .. 1920x1080 and output
+ *   focal lengths 0.15x .. 2x the lens's: none, except 416 and 768 pixels of 307200 for
+ *   the benchmark's 640x480 lens at 0.15x and 0.3x); such a pixel costs a Newton solve.
+ *   With GCC on x86-64 the 8-bit sampler has an AVX2 copy chosen at run time (the same
+ *   output bit for bit).
  *
  * Errors: every function returns ZC_OK or a negative ZC_ERR_*; on error nothing is written
  * (neither the output image nor the plan, except as stated).
@@ -124,7 +133,7 @@ typedef struct zc_remap {
  * Bytes of working memory zc_remap_init needs for an output region roi_width pixels wide:
  * room for the plan while it is built and the sampler's scratch, then per grid node of a
  * row at the smallest step four node rows and the cell row's curvature terms and flags,
- * 49 * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) bytes and about 600 more (12.1 KB at
+ * 49 * ((roi_width - 1) / ZC_REMAP_MIN_STEP + 2) bytes and about 650 more (12.2 KB at
  * 1920 on a 64-bit host).
  * Returns 0 when roi_width is 0 or above ZC_REMAP_MAX_DIM.
  */
