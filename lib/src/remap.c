@@ -56,6 +56,13 @@
 #define ZC_NOINLINE
 #define ZC_ALWAYS_INLINE
 #endif
+/* The per-run set-up inlined where code size and stack are not the constraint (-6 % of a
+   640x480 frame on x86-64); on 32-bit ARM a frame of its own. */
+#ifdef ZC_ONE_SAMPLER
+#define ZC_RUN_INLINE
+#else
+#define ZC_RUN_INLINE ZC_ALWAYS_INLINE
+#endif
 
 static size_t bytes_per_pixel(int format)
 {
@@ -387,8 +394,8 @@ static zc_vnode vnode(const zc_remap *p, size_t n, uint32_t t)
  * bulge of the quadratic), in 2^-16 px. Returns 0 if those leave the coordinate range or
  * the grid does not represent the mapping across the cell (curvature).
  */
-static int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0, int64_t *dx,
-                      int64_t *ddx, int64_t *lo, int64_t *hi)
+static ZC_RUN_INLINE int horizontal(const zc_vnode w[4], int c, unsigned shift, int64_t *x0,
+                                    int64_t *dx, int64_t *ddx, int64_t *lo, int64_t *hi)
 {
     const int64_t h = (int64_t)1 << shift, m = (int64_t)1 << (14 - 2 * shift);
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
