@@ -872,9 +872,8 @@ static ZC_NOINLINE void border_run(const zc_remap *p, const zc_run *r, const row
         sample_at(p, c, r->col + i, (uint32_t)(s.x >> 16), (uint32_t)(s.y >> 16));
 }
 
-#ifdef ZC_ONE_SAMPLER
-/* A run wholly inside the image, either format: one loop, the bias removed once; the same
-   output as inside_u8 and inside_u16. */
+/* A run wholly inside the image, either format: one loop, the bias removed once (16-bit
+   runs; on 32-bit ARM 8-bit ones too: the same output as inside_u8). */
 static ZC_NOINLINE void inside_any(const zc_remap *p, const zc_run *r, const row_ctx *c)
 {
     zc_stepper s = r->at;
@@ -895,7 +894,8 @@ static ZC_NOINLINE void inside_any(const zc_remap *p, const zc_run *r, const row
         put_pixel(p, c, r->col + i, v);
     }
 }
-#else
+
+#ifndef ZC_ONE_SAMPLER
 /*
  * An 8-bit run wholly inside the image, ZC_CHUNK pixels at a time in two loops: a gather
  * (positions stepped, the two pixel pairs read as 16-bit values, weights kept) into the
@@ -932,21 +932,6 @@ static ZC_NOINLINE void inside_u8(const zc_run *r, const row_ctx *c)
     }
 }
 
-/* A 16-bit run wholly inside the image: one loop, the bias removed once. */
-static ZC_NOINLINE void inside_u16(const zc_run *r, const row_ctx *c)
-{
-    uint16_t *out = (uint16_t *)c->dst + r->col;
-    zc_stepper s = r->at;
-    size_t i;
-    s.x -= (int64_t)ZC_BIAS << 32;
-    s.y -= (int64_t)ZC_BIAS << 32;
-    for (i = 0; i < r->count; i++, step_once(&s)) {
-        const uint32_t xv = (uint32_t)(s.x >> 16), yv = (uint32_t)(s.y >> 16);
-        const uint16_t *r0 = (const uint16_t *)(c->src + (yv >> 16) * c->src_stride) + (xv >> 16);
-        const uint16_t *r1 = (const uint16_t *)((const unsigned char *)r0 + c->src_stride);
-        out[i] = (uint16_t)blend(r0[0], r0[1], r1[0], r1[1], (xv >> 8) & 255, (yv >> 8) & 255);
-    }
-}
 #endif
 
 #ifdef ZC_DISPATCH
@@ -1104,18 +1089,18 @@ static void sample_run(const zc_remap *p, const zc_run *r, void *vctx)
         for (i = r->col; i < r->col + r->count; i++)
             put_pixel(p, c, i, p->cfg.outside);
     } else if (r->inside) {
-#ifdef ZC_ONE_SAMPLER
-        inside_any(p, r, c);
-#else
-        if (p->cfg.format == ZC_PIXEL_U16)
-            inside_u16(r, c);
+#ifndef ZC_ONE_SAMPLER
+        if (p->cfg.format == ZC_PIXEL_U8) {
 #ifdef ZC_DISPATCH
-        else if (c->gather && r->below_top && r->count >= 8)
-            inside_u8_avx2(r, c);
+            if (c->gather && r->below_top && r->count >= 8)
+                inside_u8_avx2(r, c);
+            else
 #endif
-        else
-            inside_u8(r, c);
+                inside_u8(r, c);
+            return;
+        }
 #endif
+        inside_any(p, r, c);
     } else {
         border_run(p, r, c);
     }
