@@ -34,6 +34,7 @@
 #define ZC_SLOTS 4                          /* node rows held: k-1 .. k+2 of cell row k */
 #define ZC_PROBE_ROWS 5                     /* cell rows probed per step tried */
 #define ZC_PROBE_CELLS 8                    /* cells probed per row, spread, ends included */
+#define ZC_MIN_CELLS 4                      /* cells across and down above the smallest step */
 #define ZC_STEEP_PX 8                       /* source px per output px beyond which a cell
                                                is not interpolated (exact per pixel) */
 /* The curvature-corrected interpolation leaves, for a cubic term, at most |third
@@ -799,7 +800,13 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
     p->column = (unsigned char *)(p->slot[0] + ZC_SLOTS * 2 * max_nodes(cfg->roi_width));
     source_reach(p);
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
-        if (step_is_fine(p, shift, shift == min_shift))
+        /* at least ZC_MIN_CELLS cells across and down but at the smallest step: a region
+           of one or two cells is all edge cells, whose curvature is extrapolated from one
+           side (a sweep of small sources and output cameras 4 .. 14 x wider than the lens
+           found pixels up to 215 levels off at steps 32 and 64 without this rule) */
+        if ((shift == min_shift || (cells_for(cfg->roi_width, shift) >= ZC_MIN_CELLS &&
+                                    cells_for(cfg->roi_height, shift) >= ZC_MIN_CELLS)) &&
+            step_is_fine(p, shift, shift == min_shift))
             break;
         if (shift == min_shift)
             return ZC_ERR_NOCONV;

@@ -500,6 +500,41 @@ static void strong_pincushion_with_fold_in_view_within_0_02_px(void **state)
     }
 }
 
+static void small_sources_seen_by_much_wider_cameras_match_reference(void **state)
+{
+    /* Sources 38 .. 58 px in one dimension through output cameras 3.5 .. 14 x wider than
+       the lens (from a random sweep of 2000 set-ups): at steps 32 and 64 such a region is
+       one or two cells, all edge cells whose curvature is extrapolated from one side, and
+       139 .. 644 pixels were up to 215 levels off before zc_remap_init required 4 cells
+       across and down. Now the reference everywhere. */
+    static const struct {
+        zc_intrinsics cam;
+        double x0, y0, fx, fy;
+        size_t w, h;
+    } cases[] = {
+        {{30.6898, 18.4973, 62.8737, 72.3171, 26.0283, -0.0143006, 1e-4, -1e-5, 3.33946e-05,
+          -2.22631e-05, 1.23911e-05}, 22.4713, 18.6461, 4.5761, 5.3012, 61, 38},
+        {{96.2271, 22.1643, 185.1499, 196.9501, 47.8199, 0.00214442, 0, 0, 1.2262e-05,
+          -8.17466e-06, 1.67063e-06}, 31.9807, 21.4435, 42.8727, 46.3934, 190, 47},
+        {{28.1887, 110.0592, 227.2895, 231.3609, 57.7682, 0.00192409, 0, 0, 1.04382e-05,
+          -6.95882e-06, 1.21063e-06}, 21.2504, 172.4372, 33.9456, 34.8809, 56, 223},
+        {{31.2943, 23.6077, 70.4932, 75.7567, 14.8531, -0.00955017, 1e-4, -1e-5, 3.18784e-05,
+          -2.12523e-05, 1.12915e-05}, 30.8791, 40.9389, 20.0505, 21.1432, 58, 48},
+    };
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        zc_remap_config c = config_for(cases[i].cam, cases[i].w, cases[i].h, ZC_PIXEL_U8);
+        uint32_t *img = make_image(cases[i].w, cases[i].h, SCENE_U8);
+        c.dst_cam.x0 = cases[i].x0;
+        c.dst_cam.y0 = cases[i].y0;
+        c.dst_cam.fx = cases[i].fx;
+        c.dst_cam.fy = cases[i].fy;
+        assert_close_to_reference(remap_and_compare(&c, img, 7));
+        free(img);
+    }
+}
+
 static void tiny_images_and_extreme_output_cameras(void **state)
 {
     /* 1 x 1 .. 3 x 2 sources and regions (a single grid cell, nodes beyond the image):
@@ -788,6 +823,7 @@ int main(void)
         cmocka_unit_test(other_output_camera_and_constant_outside),
         cmocka_unit_test(fold_in_view_is_constant_beyond_and_accurate_before),
         cmocka_unit_test(strong_pincushion_with_fold_in_view_within_0_02_px),
+        cmocka_unit_test(small_sources_seen_by_much_wider_cameras_match_reference),
         cmocka_unit_test(tiny_images_and_extreme_output_cameras),
         cmocka_unit_test(steep_cells_exact_at_every_output_scale),
         cmocka_unit_test(edge_cells_of_a_coarse_grid_match_reference),
