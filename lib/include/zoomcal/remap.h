@@ -24,7 +24,8 @@
  *   error left is of third order in the step. Along a row this is a quadratic in the pixel
  *   index, stepped by forward differences in 64-bit fixed point; the sampler rounds
  *   positions to 1/256 px. zc_remap_init chooses the largest step in
- *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) for which the interpolation
+ *   ZC_REMAP_MAX_STEP..ZC_REMAP_MIN_STEP (powers of two) that leaves at least 4 cells across
+ *   and down the region (but the smallest step) and for which the interpolation
  *   error of the positions the sampler uses (1/256 px rounding included), measured against
  *   the exact model at probe points of about 8 spread grid cells (both ends included) of
  *   5 spread rows of cells (first and last included: the corners of the region, where a
