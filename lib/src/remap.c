@@ -942,14 +942,25 @@ static ZC_NOINLINE void inside_u8(const zc_run *r, const row_ctx *c)
 #endif
 
 #ifdef ZC_DISPATCH
+/* 16 source bytes from p, in both halves of a 256-bit register. */
+__attribute__((target("avx2"))) static ZC_ALWAYS_INLINE __m256i window_row(const unsigned char *p)
+{
+    return _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)p));
+}
+
 /*
  * inside_u8 for AVX2, same output bit for bit. Eight pixels per step: the 64-bit positions
  * of each lane advance by exact differences (x(i + 8) - x(i) = 8 dx(i) + 28 ddx, growing by
  * 64 ddx), the same integers as step_once's. The lanes hold pixels 0 1 4 5 and 2 3 6 7 so
- * that taking the low halves of the shifted positions gives pixels 0..7 in order. Each
- * pixel pair is read as the top half of a 4-byte gather that ends on the right-hand tap
- * (so nothing past the last tap is read; the two bytes before it exist because every tap
- * is on source row 1 or below: run->below_top). The blend is blend()'s:
+ * that taking the low halves of the shifted positions gives pixels 0..7 in order. When the
+ * 8 pairs lie within 16 bytes from pixel 0's column - 2, on pixel 0's row or the next
+ * (about one source pixel per output pixel, rows changing slowly: nearly always), three
+ * 16-byte rows of that window are loaded (c->window_max keeps them inside the source) and
+ * each pair is picked by pshufb. Otherwise each pair is read as the top half of a 4-byte
+ * hardware gather that ends on the right-hand tap (so nothing past the last tap is read;
+ * the two bytes before it exist because every tap is on source row 1 or below:
+ * run->below_top); gathers cost about 8 cycles each on the bench's CPU. The blend is
+ * blend()'s:
  * top = p00 (256 - fx) + p01 fx (one madd of 16-bit pairs), then
  * top (256 - fy) + bot fy = 256 top + (bot - top) fy. The pixels after the last multiple
  * of 8 go to inside_u8.
@@ -1017,27 +1028,24 @@ __attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_
             const __m256i off = _mm256_add_epi32(_mm256_mullo_epi32(iy, vstride), ix);
             const int off0 = _mm256_cvtsi256_si32(off);
             /* columns and rows relative to pixel 0's */
-            const __m256i cx = _mm256_sub_epi32(ix, _mm256_broadcastd_epi32(_mm256_castsi256_si128(ix)));
-            const __m256i cy = _mm256_sub_epi32(iy, _mm256_broadcastd_epi32(_mm256_castsi256_si128(iy)));
+            const __m256i cx =
+                _mm256_sub_epi32(ix, _mm256_broadcastd_epi32(_mm256_castsi256_si128(ix)));
+            const __m256i cy =
+                _mm256_sub_epi32(iy, _mm256_broadcastd_epi32(_mm256_castsi256_si128(iy)));
             const __m256i near = _mm256_and_si256(
                 _mm256_cmpeq_epi32(_mm256_min_epu32(cx, span_x), cx),
                 _mm256_cmpeq_epi32(_mm256_min_epu32(cy, one), cy));
-            __m256i tp, bp;
+            __m256i tp, bp, fx, fy, wx, top, bot, v;
             if (off0 <= c->window_max && _mm256_movemask_epi8(near) == -1) {
                 /* the 8 pairs lie in 16 bytes from pixel 0's column - 2, on pixel 0's row
                    or the next: three rows of that window, each pair picked by pshufb */
                 const unsigned char *w = c->src + off0;
-                const __m256i pick = _mm256_add_epi32(_mm256_or_si256(cx, _mm256_slli_epi32(cx, 16)), pick0);
+                const __m256i pick =
+                    _mm256_add_epi32(_mm256_or_si256(cx, _mm256_slli_epi32(cx, 16)), pick0);
                 const __m256i next = _mm256_cmpeq_epi32(cy, one);
-                const __m256i t0 = _mm256_shuffle_epi8(
-                    _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)w)), pick);
-                const __m256i t1 = _mm256_shuffle_epi8(
-                    _mm256_broadcastsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)(w + stride))),
-                    pick);
-                const __m256i t2 = _mm256_shuffle_epi8(
-                    _mm256_broadcastsi128_si256(
-                        _mm_loadu_si128((const __m128i *)(const void *)(w + 2 * (size_t)stride))),
-                    pick);
+                const __m256i t0 = _mm256_shuffle_epi8(window_row(w), pick);
+                const __m256i t1 = _mm256_shuffle_epi8(window_row(w + stride), pick);
+                const __m256i t2 = _mm256_shuffle_epi8(window_row(w + 2 * (size_t)stride), pick);
                 tp = _mm256_blendv_epi8(t0, t1, next);
                 bp = _mm256_blendv_epi8(t1, t2, next);
             } else {
@@ -1047,22 +1055,20 @@ __attribute__((target("avx2"))) static ZC_NOINLINE void inside_u8_avx2(const zc_
                                                                 _mm256_add_epi32(off, vstride), 1),
                                          pair);
             }
-            {
-            const __m256i fx = _mm256_and_si256(_mm256_srli_epi32(xv, 8), byte);
-            const __m256i fy = _mm256_and_si256(_mm256_srli_epi32(yv, 8), byte);
+            fx = _mm256_and_si256(_mm256_srli_epi32(xv, 8), byte);
+            fy = _mm256_and_si256(_mm256_srli_epi32(yv, 8), byte);
             /* 16-bit halves 256 - fx (low) and fx (high) */
-            const __m256i wx = _mm256_add_epi32(_mm256_sub_epi32(_mm256_slli_epi32(fx, 16), fx), w256);
-            const __m256i top = _mm256_madd_epi16(tp, wx);
-            const __m256i bot = _mm256_madd_epi16(bp, wx);
-            const __m256i v = _mm256_srli_epi32(
+            wx = _mm256_add_epi32(_mm256_sub_epi32(_mm256_slli_epi32(fx, 16), fx), w256);
+            top = _mm256_madd_epi16(tp, wx);
+            bot = _mm256_madd_epi16(bp, wx);
+            v = _mm256_srli_epi32(
                 _mm256_add_epi32(_mm256_add_epi32(_mm256_slli_epi32(top, 8), round),
                                  _mm256_mullo_epi32(_mm256_sub_epi32(bot, top), fy)),
                 16);
-            const __m256i b = _mm256_shuffle_epi8(v, low);
+            v = _mm256_shuffle_epi8(v, low);
             _mm_storel_epi64((__m128i *)(void *)(out + i),
-                             _mm_unpacklo_epi32(_mm256_castsi256_si128(b),
-                                                _mm256_extracti128_si256(b, 1)));
-            }
+                             _mm_unpacklo_epi32(_mm256_castsi256_si128(v),
+                                                _mm256_extracti128_si256(v, 1)));
             xa = _mm256_add_epi64(xa, dxa);
             xb = _mm256_add_epi64(xb, dxb);
             ya = _mm256_add_epi64(ya, dya);
