@@ -649,6 +649,12 @@ static int step_is_fine(zc_remap *p, unsigned shift, int last)
     p->nodes = cells_for(p->cfg.roi_width, shift) + 1;
     p->node_rows = cy + 1;
     cells = p->nodes - 1;
+    /* at least ZC_MIN_CELLS cells across and down but at the smallest step: a region of one
+       or two cells is all edge cells, whose curvature is extrapolated from one side (a sweep
+       of small sources and output cameras 4 .. 14 x wider than the lens found pixels up to
+       215 levels off at steps 32 and 64 without this rule) */
+    if (!last && (cells < ZC_MIN_CELLS || cy < ZC_MIN_CELLS))
+        return 0;
     for (i = 0; i < ZC_SLOTS; i++) {
         p->slot[i] = p->slot[0] + i * 2 * p->nodes;
         p->slot_row[i] = SIZE_MAX;
@@ -800,13 +806,7 @@ int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t
     p->column = (unsigned char *)(p->slot[0] + ZC_SLOTS * 2 * max_nodes(cfg->roi_width));
     source_reach(p);
     for (shift = log2_of(ZC_REMAP_MAX_STEP);; shift--) {
-        /* at least ZC_MIN_CELLS cells across and down but at the smallest step: a region
-           of one or two cells is all edge cells, whose curvature is extrapolated from one
-           side (a sweep of small sources and output cameras 4 .. 14 x wider than the lens
-           found pixels up to 215 levels off at steps 32 and 64 without this rule) */
-        if ((shift == min_shift || (cells_for(cfg->roi_width, shift) >= ZC_MIN_CELLS &&
-                                    cells_for(cfg->roi_height, shift) >= ZC_MIN_CELLS)) &&
-            step_is_fine(p, shift, shift == min_shift))
+        if (step_is_fine(p, shift, shift == min_shift))
             break;
         if (shift == min_shift)
             return ZC_ERR_NOCONV;
