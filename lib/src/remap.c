@@ -14,8 +14,9 @@
 
 /*
  * With GCC on x86-64 the 8-bit sampler has a second copy for AVX2 (positions stepped 8
- * lanes at a time, the pixel pairs read by hardware gathers), chosen at run time
- * (ZC_DISPATCH); it gives the same output bit for bit (integer arithmetic throughout).
+ * lanes at a time, the pixel pairs picked by pshufb from 16-byte source rows or read by
+ * hardware gathers: inside_u8_avx2), chosen at run time (ZC_DISPATCH); it gives the same
+ * output bit for bit (integer arithmetic throughout).
  * ZC_NO_DISPATCH leaves the portable C alone, as on every other target.
  */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(ZC_NO_DISPATCH)
@@ -181,10 +182,9 @@ static const uint32_t *held_row(const zc_remap *p, size_t r)
 
 static void column_terms(zc_remap *p, size_t k);
 
-/* Load cell row k (load_cell_row); returns whether its column terms were computed afresh
-   (then its cells are to be checked: check_cells). */
 /* Make the slots hold node rows k-1 .. k+2 (those that exist) of cell row k, and the
-   column terms those of cell row k. */
+   column terms those of cell row k. Returns whether the terms were computed afresh (then
+   its cells are to be checked: check_cells). */
 static ZC_NOINLINE int load_cell_row(zc_remap *p, size_t k)
 {
     const size_t lo = k > 0 ? k - 1 : 0;
@@ -267,8 +267,8 @@ static int steep(int64_t a, int64_t b, unsigned shift)
  * neighbours) is beyond ZC_D3_LIMIT. On an edge, with one neighbour, there is no third
  * difference: there the one second difference must be within 16 ZC_D3_LIMIT, 17 px (a
  * random sweep of extreme output cameras found edge cells curved beyond it 190 levels
- * off; ordinary ones stay far below). *risky |= whether the third difference (or the edge's
- * second) is beyond half its limit (see check_cells). Inlined: a frame of its own would
+ * off; ordinary ones stay far below). *risky (unless NULL) |= whether the third difference
+ * (or the edge's second) is beyond half its limit (see check_cells). Inlined: a frame of its own would
  * deepen the remap calls beyond remap.h's stack bound.
  */
 static ZC_ALWAYS_INLINE int curvature(int64_t am, int have_am, int64_t a, int64_t b,
@@ -278,7 +278,8 @@ static ZC_ALWAYS_INLINE int curvature(int64_t am, int have_am, int64_t a, int64_
     const int64_t lo = have_am ? am - 2 * a + b : 0, hi = have_bp ? a - 2 * b + bp : 0;
     const int64_t v = have_am && have_bp ? (hi - lo) * 16 : lo + hi;
     *s2 = have_am && have_bp ? lo + hi : 2 * (lo + hi);
-    *risky |= v > 8 * ZC_D3_LIMIT || -v > 8 * ZC_D3_LIMIT;
+    if (risky != NULL)
+        *risky |= v > 8 * ZC_D3_LIMIT || -v > 8 * ZC_D3_LIMIT;
     return !steep(a, b, shift) && !(v > 16 * ZC_D3_LIMIT || -v > 16 * ZC_D3_LIMIT);
 }
 
@@ -402,8 +403,7 @@ static ZC_RUN_INLINE int horizontal(const zc_vnode w[4], int c, unsigned shift, 
     const int64_t P0 = c ? w[1].y : w[1].x, P1 = c ? w[2].y : w[2].x;
     const int64_t Pm = c ? w[0].y : w[0].x, Pp = c ? w[3].y : w[3].x;
     int64_t S2, bulge;
-    int risky = 0;
-    if (!curvature(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift, &S2, &risky))
+    if (!curvature(Pm, w[0].valid, P0, P1, Pp, w[3].valid, shift, &S2, NULL))
         return 0;
     bulge = (S2 < 0 ? -S2 : S2) / 16 + 2;
     *x0 = P0 * 65536;
@@ -595,7 +595,6 @@ static ZC_NOINLINE zc_real probe_cell(const zc_remap *p, size_t row, size_t n, i
     }
     return worst;
 }
-
 
 /*
  * Check the cells of cell row k (loaded, its column terms just computed) where a third
@@ -1175,7 +1174,7 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
                   size_t first_row, size_t n_rows, void *dst, size_t dst_size,
                   size_t dst_stride)
 {
-    size_t bpp, src_row, dst_row, need, r;
+    size_t bpp, src_row, dst_row, src_span, need, r;
     row_ctx ctx;
     if (!plan_ok(plan) || src == NULL || dst == NULL)
         return ZC_ERR_INVAL;
@@ -1190,8 +1189,8 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
     if (bpp == 2 && ((((uintptr_t)src | (uintptr_t)dst) & 1) != 0 ||
                      ((src_stride | dst_stride) & 1) != 0))
         return ZC_ERR_INVAL;
-    need = span_bytes(plan->cfg.src_height, src_stride, src_row);
-    if (need == 0 || src_size < need)
+    src_span = span_bytes(plan->cfg.src_height, src_stride, src_row);
+    if (src_span == 0 || src_size < src_span)
         return ZC_ERR_NOSPACE;
     need = span_bytes(n_rows, dst_stride, dst_row);
     if (need == 0 || dst_size < need)
@@ -1203,9 +1202,8 @@ int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_s
 #ifdef ZC_DISPATCH
     __builtin_cpu_init(); /* idempotent; needed when called before libgcc's constructor */
     ctx.gather = __builtin_cpu_supports("avx2") && plan->cfg.format == ZC_PIXEL_U8 &&
-                 span_bytes(plan->cfg.src_height, src_stride, src_row) <= 0x7fffffff;
-    ctx.window_max = (long)span_bytes(plan->cfg.src_height, src_stride, src_row) -
-                     2 * (long)src_stride - 16;
+                 src_span <= 0x7fffffff;
+    ctx.window_max = ctx.gather ? (long)src_span - 2 * (long)src_stride - 16 : 0;
 #endif
     for (r = 0; r < n_rows; r++) {
         ctx.dst = (unsigned char *)dst + r * dst_stride;
