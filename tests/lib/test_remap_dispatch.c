@@ -8,6 +8,7 @@
  * borders an unmapped page (the gathers must read nothing outside the image), and the
  * gather's boundary cases (runs touching source row 0, runs shorter than 8 pixels).
  */
+#include "zoomcal/remap.h" /* the library's names; remap.c below defines the zcb_ ones */
 #define ZC_NO_DISPATCH
 #define zc_remap_work_size zcb_remap_work_size
 #define zc_remap_init zcb_remap_init
@@ -19,13 +20,6 @@
 #undef zc_remap_rows
 #undef zc_remap_source_coords
 #undef ZC_NO_DISPATCH
-
-/* The library's own (remap.h was included above under the zcb_ names). */
-size_t zc_remap_work_size(size_t roi_width);
-int zc_remap_init(zc_remap *plan, const zc_remap_config *cfg, void *work, size_t work_size);
-int zc_remap_rows(zc_remap *plan, const void *src, size_t src_size, size_t src_stride,
-                  size_t first_row, size_t n_rows, void *dst, size_t dst_size,
-                  size_t dst_stride);
 
 #include <setjmp.h>
 #include <stdarg.h>
@@ -113,21 +107,6 @@ static int both_agree(const zc_remap_config *cfg, const unsigned char *src, size
     free(a);
     free(b);
     return sa;
-}
-
-static void report_isa(void **state)
-{
-    (void)state;
-#ifdef ZC_ONE_SAMPLER
-    print_message("against remap.c built with ZC_ONE_SAMPLER (32-bit ARM's sampler)\n");
-#endif
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) /* remap.c's ZC_DISPATCH */
-    __builtin_cpu_init();
-    if (!__builtin_cpu_supports("avx2"))
-        print_message("no AVX2 on this CPU: the library runs the portable sampler too\n");
-#else
-    print_message("no ZC_DISPATCH on this compiler/target: one sampler only\n");
-#endif
 }
 
 /* A 16-bit frame (the same texture times 257, strided): the formats share the run logic. */
@@ -260,14 +239,29 @@ static void source_between_unmapped_pages(void **state)
     assert_int_equal(munmap(map, span + 2 * page), 0);
 }
 
+/* Which pair of builds this run compares (a message, not a test). */
+static void report_builds(void)
+{
+#ifdef ZC_ONE_SAMPLER
+    print_message("against remap.c built with ZC_ONE_SAMPLER (32-bit ARM's sampler)\n");
+#endif
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) /* remap.c's ZC_DISPATCH */
+    __builtin_cpu_init();
+    if (!__builtin_cpu_supports("avx2"))
+        print_message("no AVX2 on this CPU: the library runs the portable sampler too\n");
+#else
+    print_message("no ZC_DISPATCH on this compiler/target: one sampler only\n");
+#endif
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(report_isa),
         cmocka_unit_test(full_frames_agree),
         cmocka_unit_test(u16_frame_agrees),
         cmocka_unit_test(random_cameras_agree),
         cmocka_unit_test(source_between_unmapped_pages),
     };
+    report_builds();
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
