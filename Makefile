@@ -40,7 +40,7 @@ PKG_CONFIG ?= pkg-config
 DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
 	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
 	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev \
-	libmrcal-dev
+	libmrcal-dev libpng-dev libjpeg62-turbo-dev
 
 ifeq ($(NODEPS),1)
 DEPS :=
@@ -69,7 +69,7 @@ CMOCKA_LIBS = $(call PL,cmocka)
 HOST_PKGS := eigen3 opencv4
 HOST_CFLAGS = $(call PC,$(HOST_PKGS))
 # The OpenCV modules zoomcal uses (Debian's libopencv-dev provides them and opencv4.pc).
-HOST_LIBS = -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
+HOST_LIBS = -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgcodecs -lopencv_imgproc -lopencv_core -lpng -ljpeg
 FW_PKGS := libgpiod libv4l2
 FW_CFLAGS = $(call PC,$(FW_PKGS))
 FW_LIBS = $(call PL,$(FW_PKGS)) -lutil
