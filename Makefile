@@ -36,17 +36,25 @@ CXX := g++
 CROSS_CC := arm-none-eabi-gcc
 PKG_CONFIG ?= pkg-config
 
-# Debian packages the project needs; `make deps` installs the missing ones.
-DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
-	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
-	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev \
-	libmrcal-dev libpng-dev libjpeg62-turbo-dev
+# Debian packages, by what needs them. `make`, `make demo` and `make install` install only the
+# build set (DEPS_BUILD); `make test`, `make bench`, `make cross` and `make fuzz` install all of them;
+# `make deps` installs all of them too.
+DEPS_BUILD_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libgpiod-dev libv4l-dev \
+	libpng-dev libjpeg62-turbo-dev
+DEPS_TEST_PACKAGES := libcmocka-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
+	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev libmrcal-dev
+DEPS_PACKAGES := $(DEPS_BUILD_PACKAGES) $(DEPS_TEST_PACKAGES)
 
 ifeq ($(NODEPS),1)
 DEPS :=
+DEPS_ALL :=
 else
-DEPS := deps
+DEPS := deps-build
+DEPS_ALL := deps
 endif
+
+# `make test` (and bench) run in parallel by default: with no -j given, this many jobs.
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
 OPT := -O2 -g
 WARN := -Wall -Wextra -Werror
@@ -121,11 +129,13 @@ BENCH_BINS := $(patsubst bench/%,$(BUILD)/bench/%,$(basename $(BENCH_SRCS)))
 
 -include $(wildcard lib/*.mk firmware_tools/*.mk calibrate/*.mk tables/*.mk tests/*/*.mk bench/*.mk)
 
-.PHONY: all deps test run-tests demo bench cross fuzz install clean
+.PHONY: all deps deps-build test test-variants run-tests demo bench bench-run cross cross-report fuzz fuzz-run install clean FORCE
 all: $(LIB_A) $(LIB_SO) $(FW_TOOLS) $(CAL_BIN) $(ALL_EXTRA)
 
 deps:
 	@scripts/deps.sh $(DEPS_PACKAGES)
+deps-build:
+	@scripts/deps.sh $(DEPS_BUILD_PACKAGES)
 
 # ---------------------------------------------------------------- compile rules
 # -O3: the batch loops of model.c run ~2x faster when vectorized (bench/bench_model.cpp).
@@ -209,14 +219,27 @@ $(BUILD)/obj/tests/fuzz/replay_main.o: tests/fuzz/replay_main.c | $(DEPS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE -c $< -o $@
 
-# `make test`: both variants; run-tests runs one variant's binaries.
-test: | $(DEPS)
-	$(MAKE) --no-print-directory NODEPS=1 BUILD=build run-tests
-	$(MAKE) --no-print-directory NODEPS=1 BUILD=build/san SAN=1 run-tests
+# `make test`: both variants (plain, and ASan+UBSan in build/san) built and run at the same time,
+# every test program a make job of its own (`<binary>.ran`), so tests start as soon as they are
+# built and the cores stay busy. Without -j on the command line, JOBS jobs (all cores); each
+# test's output is printed as one block when it ends (scripts/run-test.sh), then a summary.
+test: | $(DEPS_ALL)
+	@j=$$(case " $(MAKEFLAGS) " in *" -j"*) ;; *) echo -j$(JOBS);; esac); \
+	  $(MAKE) $$j --no-print-directory NODEPS=1 test-variants
 
-run-tests: $(TEST_BINS) $(TEST_EXTRA)
-	@ZC_SOURCE_DIR=$(CURDIR) ZC_SHARED_DIR=$(abspath $(CURDIR)/../shared) \
-	  scripts/run-tests.sh "$(BUILD)" $(TEST_BINS)
+test-variants:
+	@$(MAKE) --no-print-directory -Otarget NODEPS=1 BUILD=build run-tests & plain=$$!; \
+	  $(MAKE) --no-print-directory -Otarget NODEPS=1 BUILD=build/san SAN=1 run-tests & san=$$!; \
+	  rc=0; wait $$plain || rc=1; wait $$san || rc=1; exit $$rc
+
+TEST_RUNS := $(TEST_BINS:%=%.ran)
+%.ran: % FORCE
+	@ZC_SOURCE_DIR=$(CURDIR) ZC_SHARED_DIR=$(abspath $(CURDIR)/../shared) scripts/run-test.sh "$(BUILD)" $< $@
+
+run-tests: $(TEST_RUNS) $(TEST_EXTRA)
+	@scripts/test-summary.sh "$(BUILD)" $(TEST_BINS)
+
+FORCE:
 
 # ---------------------------------------------------------------- bench
 $(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(FW_A) $(LIB_A) | $(DEPS)
@@ -227,7 +250,9 @@ $(BUILD)/bench/%: bench/%.c $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) $(FW_INC) -o $@ $< $(FW_A) $(LIB_A) $(FW_LIBS) -lm
 
-bench: $(BENCH_BINS) $(BENCH_EXTRA) | $(DEPS)
+bench: | $(DEPS_ALL)
+	@$(MAKE) --no-print-directory NODEPS=1 bench-run
+bench-run: $(BENCH_BINS) $(BENCH_EXTRA)
 	@set -e; for b in $(BENCH_BINS); do echo "== $$b"; ZC_SOURCE_DIR=$(CURDIR) $$b; done
 
 # ---------------------------------------------------------------- demo
@@ -260,7 +285,9 @@ $(CROSS_DIR)/libzoomcal.a: $(CROSS_LIB_OBJS)
 $(CROSS_DIR)/libzcfw.a: $(CROSS_FW_OBJS)
 	rm -f $@ && arm-none-eabi-ar rcs $@ $^
 
-cross: $(CROSS_DIR)/libzoomcal.a $(if $(CROSS_FW_OBJS),$(CROSS_DIR)/libzcfw.a) | $(DEPS)
+cross: | $(DEPS_ALL)
+	@$(MAKE) --no-print-directory NODEPS=1 cross-report
+cross-report: $(CROSS_DIR)/libzoomcal.a $(if $(CROSS_FW_OBJS),$(CROSS_DIR)/libzcfw.a)
 	@scripts/cross-report.sh $(CROSS_DIR)/libzoomcal.a lib $(CROSS_DIR)/lib 16384 512
 	@if [ -f $(CROSS_DIR)/libzcfw.a ]; then scripts/cross-report.sh $(CROSS_DIR)/libzcfw.a firmware_tools/core $(CROSS_DIR)/fw 16384 1024; fi
 
@@ -272,7 +299,9 @@ $(FUZZ_DIR)/%: tests/fuzz/%.c $(LIB_SRCS) $(FW_CORE_SRCS) | $(DEPS)
 	@mkdir -p $(@D)
 	clang -std=c99 $(FUZZ_CFLAGS) -o $@ $< $(LIB_SRCS) $(if $(filter fuzz_fw_%,$*),$(FW_CORE_SRCS)) -lm
 
-fuzz: $(FUZZ_NAMES:%=$(FUZZ_DIR)/%) | $(DEPS)
+fuzz: | $(DEPS_ALL)
+	@$(MAKE) --no-print-directory NODEPS=1 fuzz-run
+fuzz-run: $(FUZZ_NAMES:%=$(FUZZ_DIR)/%)
 	@set -e; for n in $(FUZZ_NAMES); do \
 	  mkdir -p $(FUZZ_DIR)/corpus-$$n tests/fuzz/corpus/$$n; \
 	  echo "== fuzzing $$n for $(FUZZ_TIME) s"; \

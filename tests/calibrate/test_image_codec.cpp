@@ -19,7 +19,8 @@
 
 #include "cm.h"
 
-static std::string tmp(const std::string &name) { return "/tmp/zc_image_codec_" + name; }
+// Per-process names: the plain and sanitized builds of this test may run at the same time.
+static std::string tmp(const std::string &name) { return "/tmp/zc_image_codec_" + std::to_string(getpid()) + "_" + name; }
 
 static void put(const std::string &path, const std::string &bytes) { zc::io::write_file_atomic(path, bytes); }
 
@@ -138,16 +139,42 @@ static void truncated_corrupt_and_foreign_files_are_refused(void **)
     rmdir(dir.c_str());
 }
 
+// CRC-32 of PNG chunks (ISO 3309, as zlib's crc32), to forge a valid IHDR below.
+static uint32_t png_crc(const std::string &bytes)
+{
+    uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char b : bytes) {
+        c ^= b;
+        for (int k = 0; k < 8; k++)
+            c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+}
+
+static void put_be32(std::string &s, size_t at, uint32_t v)
+{
+    for (int k = 0; k < 4; k++)
+        s[at + size_t(k)] = char((v >> (24 - 8 * k)) & 0xFF);
+}
+
 static void oversized_image_is_refused_from_its_header_at_once(void **)
 {
-    // A 20000 x 20000 PGM header with no pixels behind it, and a real 20000 x 20000 blank PNG
-    // (400 Mpx, 0.4 MB compressed): both refused before any pixel is decoded.
+    // A 20000 x 20000 PGM header with no pixels behind it, and a PNG whose valid IHDR (CRC
+    // correct) says 20000 x 20000 = 400 Mpx: both refused before any pixel is decoded.
     const std::string pgm = tmp("huge.pgm");
     put(pgm, "P5\n20000 20000\n255\n");
     refuses(pgm, "above the limit");
     std::remove(pgm.c_str());
+    std::string png_bytes = zc::io::encode_png(pattern(CV_8UC1, 16, 16));
+    // Signature (8), IHDR length (4), "IHDR" (4), width (4), height (4), ... , CRC after 13 bytes.
+    put_be32(png_bytes, 16, 20000);
+    put_be32(png_bytes, 20, 20000);
+    put_be32(png_bytes, 29, png_crc(png_bytes.substr(12, 17)));
     const std::string png = tmp("huge.png");
-    zc::io::write_image(png, cv::Mat(20000, 20000, CV_8UC1, cv::Scalar(0)));
+    put(png, png_bytes);
+    const zc::io::ImageHeader h = zc::io::read_image_header(png);
+    assert_int_equal(h.width, 20000);
+    assert_int_equal(h.height, 20000);
     const auto t0 = std::chrono::steady_clock::now();
     refuses(png, "20000x20000");
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -115,7 +115,7 @@ static void rotation_entries_follow_eq2(void **state)
         assert_int_equal(zc_rotation(&p, R), ZC_OK);
         for (int i = 0; i < 9; i++)
             assert_true(fabs(R[i] - E[i]) < 1e-15);
-        /* The three entries that define the angles (conventions.md). */
+        /* The three entries that define the angles (docs/model.md). */
         assert_true(fabs(R[6] - sin(b)) < 1e-15);
         assert_true(fabs(R[7] + cos(b) * sin(a)) < 1e-15);
         assert_true(fabs(R[3] + sin(g) * cos(b)) < 1e-15);

@@ -1,6 +1,6 @@
 /*
  * zoomcal camera model: Li & Lavest (KTH 1995), section 3, eq. 1-8.
- * See ../shared/design/conventions.md for the contract this file implements.
+ * docs/model.md is the contract this file implements.
  *
  * Coordinate systems
  *   World W-XYZ   right-handed, millimetres.

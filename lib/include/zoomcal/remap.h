@@ -3,7 +3,7 @@
  * (distortion-free) image, band of rows by band of rows, with caller-owned working memory
  * of O(output width) bytes. No heap, no stdio, no globals.
  *
- * Geometry (see zoomcal/model.h and ../shared/design/conventions.md)
+ * Geometry (see zoomcal/model.h and docs/model.md)
  *   Images are stored top row first: row j, column i of an image of height H is the pixel
  *   o-xy point (x, y) = (i, (H - 1) - j), y up, pixel centres at integers.
  *   An output pixel (u, v) of the output camera `dst_cam` (ideal, no distortion) views the
