@@ -5,12 +5,12 @@ int zcfw_visca_inquiry(unsigned address, zcfw_visca_inq which, uint8_t *out, siz
                        size_t *len)
 {
     /* Bytes between the header and the terminator, per inquiry. */
-    static const uint8_t body[4][4] = {
+    static const uint8_t body[5][4] = {
         {0x09, 0x04, 0x47, 0}, {0x09, 0x04, 0x48, 0}, {0x09, 0x04, 0x4B, 0},
-        {0x09, 0x7E, 0x7E, 0x00}};
-    static const uint8_t body_len[4] = {3, 3, 3, 4};
+        {0x09, 0x7E, 0x7E, 0x00}, {0x09, 0x00, 0x02, 0}};
+    static const uint8_t body_len[5] = {3, 3, 3, 4, 3};
     size_t n, i;
-    if (out == 0 || len == 0 || address < 1 || address > 7 || (unsigned)which > 3)
+    if (out == 0 || len == 0 || address < 1 || address > 7 || (unsigned)which > 4)
         return ZCFW_ERR_INVAL;
     n = (size_t)body_len[which] + 2;
     if (cap < n)
@@ -99,12 +99,18 @@ static int32_t nibbles(const uint8_t *data, unsigned count)
     return v;
 }
 
+int zcfw_visca_position_shaped(const zcfw_visca_reply *reply)
+{
+    return reply != 0 && reply->kind == ZCFW_VISCA_COMPLETION &&
+           (reply->len == 4 || reply->len == 13);
+}
+
 int zcfw_visca_position(const zcfw_visca_reply *reply, zcfw_visca_inq which,
                         zcfw_visca_lens *out)
 {
     zcfw_visca_lens lens = {0};
     int32_t a, b;
-    if (reply == 0 || out == 0 || (unsigned)which > 3)
+    if (reply == 0 || out == 0 || (unsigned)which > 4)
         return ZCFW_ERR_INVAL;
     if (reply->kind == ZCFW_VISCA_ERROR)
         return ZCFW_ERR_VISCA;
@@ -140,6 +146,8 @@ int zcfw_visca_position(const zcfw_visca_reply *reply, zcfw_visca_inq which,
         lens.focus = (uint16_t)b;
         lens.has_zoom = lens.has_focus = 1;
         break;
+    default: /* the version inquiry: no position */
+        return ZCFW_ERR_NOTPOS;
     }
     *out = lens;
     return ZCFW_OK;

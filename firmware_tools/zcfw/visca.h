@@ -15,6 +15,9 @@
  *   CAM_IrisPosInq   8a 09 04 4B FF      -> z0 50 00 00 0p 0q FF      iris = pq (8 bit)
  *   Lens block inq.  8a 09 7E 7E 00 FF   -> z0 50 0p 0q 0r 0s 0t 0t 0u 0v 0w 0x 00 ss ss FF
  *                                           zoom = pqrs, focus = uvwx (16 bytes in all)
+ *   CAM_VersionInq   8a 09 00 02 FF      -> z0 50 gg gg hh hh jj jj kk FF  vendor, model, ROM,
+ *                                           sockets (no position: the reply-matching barrier,
+ *                                           zcfw/visca_link.h)
  * An error reply is never decoded as a position: only a z0 50 completion whose data has
  * exactly the length and zero high nibbles of the inquiry asked gives a position.
  */
@@ -36,8 +39,10 @@ typedef enum zcfw_visca_inq {
     ZCFW_VISCA_INQ_ZOOM = 0,   /* CAM_ZoomPosInq */
     ZCFW_VISCA_INQ_FOCUS = 1,  /* CAM_FocusPosInq */
     ZCFW_VISCA_INQ_IRIS = 2,   /* CAM_IrisPosInq */
-    ZCFW_VISCA_INQ_LENS_BLOCK = 3 /* lens control block inquiry: zoom and focus at once */
+    ZCFW_VISCA_INQ_LENS_BLOCK = 3, /* lens control block inquiry: zoom and focus at once */
+    ZCFW_VISCA_INQ_VERSION = 4 /* CAM_VersionInq: carries no position */
 } zcfw_visca_inq;
+
 
 typedef enum zcfw_visca_kind {
     ZCFW_VISCA_ACK = 1,
@@ -86,14 +91,20 @@ int zcfw_visca_inquiry(unsigned address, zcfw_visca_inq which, uint8_t *out, siz
  */
 int zcfw_visca_parse(const uint8_t *pkt, size_t len, zcfw_visca_reply *reply);
 
+/*
+ * 1 if `reply` is a completion that could be the answer to a position inquiry (zoom,
+ * focus and iris: 4 bytes, lens block: 13), else 0. The version reply (7 bytes) is not.
+ */
+int zcfw_visca_position_shaped(const zcfw_visca_reply *reply);
+
 /* Short English name of an error code ("syntax error", ...); never NULL. */
 const char *zcfw_visca_error_str(unsigned code);
 
 /*
  * Positions from a reply to inquiry `which`. ZCFW_ERR_VISCA for an error reply,
  * ZCFW_ERR_NOTPOS for an ACK, a command completion, or completion data of the wrong
- * length or with a non-zero high nibble where a nibble belongs. `out` is written only on
- * success, with just the fields that inquiry returns set.
+ * length or with a non-zero high nibble where a nibble belongs, and for the version
+ * inquiry. `out` is written only on success, with just the fields that inquiry returns set.
  */
 int zcfw_visca_position(const zcfw_visca_reply *reply, zcfw_visca_inq which,
                         zcfw_visca_lens *out);

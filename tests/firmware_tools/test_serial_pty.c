@@ -157,6 +157,133 @@ static void second_opener_is_refused_while_exclusive(void **state)
     zcfw_serial_close(&b);
 }
 
+/* Read n times; count readings that are right, and fail on any wrong one. */
+static int read_many(zcfw_visca_port *p, int use_block, int n, int *ok)
+{
+    int wrong = 0;
+    *ok = 0;
+    for (int i = 0; i < n; i++) {
+        zcfw_visca_lens l;
+        memset(&l, 0, sizeof l);
+        int rc = zcfw_visca_port_read_lens(p, use_block, 0, &l);
+        if (rc == ZCFW_OK) {
+            if (l.zoom == 0x1A2B && l.focus == 0xC0DE && l.has_zoom && l.has_focus)
+                (*ok)++;
+            else {
+                print_error("wrong reading %d: zoom %04x focus %04x (late %u, barriers %u/%u)\n",
+                            i, l.zoom, l.focus, p->late, p->link.barriers_sent,
+                            p->link.barriers_seen);
+                wrong++;
+            }
+        } else {
+            assert_true(rc == ZCFW_ERR_TIMEOUT || rc == ZCFW_ERR_VISCA);
+        }
+    }
+    return wrong;
+}
+
+static int count(const char *hay, const char *needle)
+{
+    int n = 0;
+    for (const char *q = hay; (q = strstr(q, needle)) != NULL; q++)
+        n++;
+    return n;
+}
+
+/* The issue's slow camera: every reply just after the timeout. Zoom and focus replies
+ * have the same shape; none may ever be taken for the other inquiry's. */
+static void late_replies_are_never_taken_for_another_inquiry(void **state)
+{
+    sim *s = *state;
+    zcfw_visca_port p;
+    int ok;
+    open_port(s, &p);
+    p.timeout_ms = 40;
+    pthread_mutex_lock(&s->lock);
+    s->late_every = 1;
+    s->late_ms = 55; /* 1.4 timeouts */
+    pthread_mutex_unlock(&s->lock);
+    assert_int_equal(read_many(&p, 0, 6, &ok), 0);
+    assert_true(p.late >= 1);
+    assert_int_equal(count(p.notice, "later than the 40 ms timeout"), 1); /* once */
+    /* the camera speeds up: readings come back, all right */
+    pthread_mutex_lock(&s->lock);
+    s->late_every = 0;
+    pthread_mutex_unlock(&s->lock);
+    assert_int_equal(read_many(&p, 0, 4, &ok), 0);
+    assert_true(ok >= 3);
+    assert_int_equal(count(p.notice, "later than"), 1); /* counted, not repeated */
+    zcfw_visca_port_close(&p);
+}
+
+/* Every third reply late by 1.5 timeouts: readings go on between, never a wrong one;
+ * also for a camera without CAM_VersionInq (the quiet-line barrier). */
+static void intermittently_late_camera_is_read_and_never_wrong(void **state)
+{
+    sim *s = *state;
+    for (int no_version = 0; no_version <= 1; no_version++) {
+        zcfw_visca_port p;
+        int ok;
+        open_port(s, &p);
+        p.timeout_ms = 40;
+        pthread_mutex_lock(&s->lock);
+        s->late_every = 3;
+        s->late_ms = 60;
+        s->no_version = no_version;
+        s->replies = 0;
+        pthread_mutex_unlock(&s->lock);
+        assert_int_equal(read_many(&p, 0, 12, &ok), 0);
+        if (ok < 3)
+            print_error("no_version %d: %d of 12 right, late %u timeouts %u\n", no_version, ok,
+                        p.late, p.timeouts);
+        assert_true(ok >= 3);
+        assert_true(p.late >= 1);
+        zcfw_visca_port_close(&p);
+    }
+    pthread_mutex_lock(&s->lock);
+    s->late_every = 0;
+    s->no_version = 0;
+    pthread_mutex_unlock(&s->lock);
+}
+
+static void camera_without_the_block_inquiry_falls_back_once(void **state)
+{
+    sim *s = *state;
+    zcfw_visca_port p;
+    zcfw_visca_lens l;
+    open_port(s, &p);
+    pthread_mutex_lock(&s->lock);
+    s->no_block = 1;
+    pthread_mutex_unlock(&s->lock);
+    /* the first reading already succeeds: the refusal moves on to the separate inquiries */
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
+    assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE);
+    assert_int_equal(p.block, -1);
+    assert_int_equal(count(p.notice, "refused the lens block inquiry (syntax error)"), 1);
+    pthread_mutex_lock(&s->lock);
+    int before = s->inquiries;
+    pthread_mutex_unlock(&s->lock);
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 1, &l), ZCFW_OK);
+    assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE && l.iris == 0x11);
+    pthread_mutex_lock(&s->lock);
+    assert_int_equal(s->inquiries - before, 3); /* zoom, focus, iris: no block asked */
+    pthread_mutex_unlock(&s->lock);
+    assert_int_equal(count(p.notice, "refused"), 1);
+    /* after a reconnection the block inquiry is tried again */
+    sim_set(s, SIM_HANGUP, 0);
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
+    assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE);
+    assert_int_equal(p.reconnects, 1);
+    assert_int_equal(p.block, 0); /* the next reading asks the block inquiry again */
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
+    assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE);
+    assert_int_equal(count(p.notice, "refused"), 2);
+    pthread_mutex_lock(&s->lock);
+    s->no_block = 0;
+    pthread_mutex_unlock(&s->lock);
+    zcfw_visca_port_close(&p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -168,6 +295,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(hang_up_without_return_gives_up, sim_setup, sim_teardown),
         cmocka_unit_test(missing_or_wrong_ports_fail_clearly),
         cmocka_unit_test_setup_teardown(second_opener_is_refused_while_exclusive, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(late_replies_are_never_taken_for_another_inquiry, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(intermittently_late_camera_is_read_and_never_wrong, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(camera_without_the_block_inquiry_falls_back_once, sim_setup, sim_teardown),
     };
     return cmocka_run_group_tests_name("firmware_tools/serial_pty", tests, NULL, NULL);
 }

@@ -4,8 +4,11 @@
  * test programs that need it.
  *
  * The camera (address from each inquiry's header) answers CAM_ZoomPosInq,
- * CAM_FocusPosInq, CAM_IrisPosInq and the lens block inquiry from `zoom`, `focus`,
- * `iris`, in the behaviour `mode` selects. The line is reached through a symlink
+ * CAM_FocusPosInq, CAM_IrisPosInq, CAM_VersionInq and the lens block inquiry from `zoom`,
+ * `focus`, `iris`, in the behaviour `mode` selects (sim_answer() builds the replies, also
+ * for the network cameras of visca_net_sim.h). Every `late_every`-th reply (0: none) is
+ * sent `late_ms` after its inquiry; `no_block` makes it a camera without the lens block
+ * inquiry (syntax error), `no_version` one without CAM_VersionInq. The line is reached through a symlink
  * (s->link) so that a hang-up can be followed by a new pty at the same path, as a USB
  * serial adapter that re-enumerates.
  */
@@ -35,6 +38,56 @@ enum sim_mode {
     SIM_HANGUP_GONE   /* close the line and stay away */
 };
 
+/*
+ * The reply of a camera with these positions to inquiry pkt[n] into out (>= 16 bytes);
+ * returns its length. no_block: syntax error for the lens block inquiry; no_version:
+ * syntax error for CAM_VersionInq. Anything else unknown: syntax error.
+ */
+static size_t sim_answer(uint16_t zoom, uint16_t focus, uint16_t iris, int no_block,
+                         int no_version, const uint8_t *pkt, size_t n, uint8_t *out)
+{
+    size_t k = 0;
+    uint8_t z = (uint8_t)(((pkt[0] & 7u) + 8u) << 4); /* reply header: address + 8 */
+    int block = n == 6 && pkt[1] == 0x09 && pkt[2] == 0x7E && pkt[3] == 0x7E;
+    int version = n == 5 && pkt[1] == 0x09 && pkt[2] == 0x00 && pkt[3] == 0x02;
+    int pos = n == 5 && pkt[1] == 0x09 && pkt[2] == 0x04 &&
+              (pkt[3] == 0x47 || pkt[3] == 0x48 || pkt[3] == 0x4B);
+    out[k++] = z;
+    if ((block && no_block) || (version && no_version) || (!block && !version && !pos)) {
+        out[k++] = 0x60;
+        out[k++] = 0x02;
+        out[k++] = 0xFF;
+        return k;
+    }
+    out[k++] = 0x50;
+    if (block) {
+        for (int sh = 12; sh >= 0; sh -= 4)
+            out[k++] = (uint8_t)((zoom >> sh) & 0xF);
+        out[k++] = 0;
+        out[k++] = 0;
+        for (int sh = 12; sh >= 0; sh -= 4)
+            out[k++] = (uint8_t)((focus >> sh) & 0xF);
+        out[k++] = 0;
+        out[k++] = 0x01;
+        out[k++] = 0x00;
+    } else if (version) { /* vendor 0001 (Sony), model 0519, ROM 0100, 2 sockets */
+        static const uint8_t v[7] = {0x00, 0x01, 0x05, 0x19, 0x01, 0x00, 0x02};
+        for (int i = 0; i < 7; i++)
+            out[k++] = v[i];
+    } else if (pkt[3] == 0x4B) { /* iris */
+        out[k++] = 0;
+        out[k++] = 0;
+        out[k++] = (uint8_t)((iris >> 4) & 0xF);
+        out[k++] = (uint8_t)(iris & 0xF);
+    } else {
+        uint16_t v = pkt[3] == 0x47 ? zoom : focus;
+        for (int sh = 12; sh >= 0; sh -= 4)
+            out[k++] = (uint8_t)((v >> sh) & 0xF);
+    }
+    out[k++] = 0xFF;
+    return k;
+}
+
 typedef struct sim {
     int master, slave;
     char dir[64], link[96];
@@ -43,11 +96,14 @@ typedef struct sim {
     int mode, error, stop;
     uint16_t zoom, focus, iris;
     int inquiries;
+    int late_every, late_ms;  /* every late_every-th reply late_ms late (0: none) */
+    int no_block, no_version; /* camera without these inquiries */
+    int replies;              /* replies built */
 } sim;
 
 static void sleep_ms(int ms)
 {
-    struct timespec ts = {0, ms * 1000000L};
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
     nanosleep(&ts, NULL);
 }
 
@@ -76,47 +132,27 @@ static void sim_send(sim *s, const uint8_t *b, size_t n, int split)
     }
 }
 
-static void sim_reply(sim *s, const uint8_t *pkt, size_t n, int mode)
+/* Build the reply for mode into out (with the garbage prefix of SIM_GARBAGE); length. */
+static size_t sim_reply(sim *s, const uint8_t *pkt, size_t n, int mode, uint8_t *out)
 {
-    uint8_t out[32];
     size_t k = 0;
     uint8_t z = (uint8_t)(((pkt[0] & 7u) + 8u) << 4); /* reply header: address + 8 */
     if (mode == SIM_ERROR) {
-        uint8_t e[4] = {z, 0x60, (uint8_t)s->error, 0xFF};
-        sim_send(s, e, 4, 0);
-        return;
+        out[0] = z;
+        out[1] = 0x60;
+        out[2] = (uint8_t)s->error;
+        out[3] = 0xFF;
+        return 4;
     }
     if (mode == SIM_GARBAGE) {
         /* noise, a stray terminator, an overlong run, a reply from camera 2 */
         static const uint8_t g[] = {0x00, 0x55, 0xFF, 0x90, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10,
                                     11, 12, 13, 14, 15, 16, 0xFF, 0xA0, 0x50, 0x0F, 0x0F,
                                     0x0F, 0x0F, 0xFF};
-        sim_send(s, g, sizeof g, 0);
+        memcpy(out, g, sizeof g);
+        k = sizeof g;
     }
-    out[k++] = z;
-    out[k++] = 0x50;
-    if (n == 6 && pkt[1] == 0x09 && pkt[2] == 0x7E) { /* lens block */
-        for (int sh = 12; sh >= 0; sh -= 4)
-            out[k++] = (uint8_t)((s->zoom >> sh) & 0xF);
-        out[k++] = 0;
-        out[k++] = 0;
-        for (int sh = 12; sh >= 0; sh -= 4)
-            out[k++] = (uint8_t)((s->focus >> sh) & 0xF);
-        out[k++] = 0;
-        out[k++] = 0x01;
-        out[k++] = 0x00;
-    } else if (pkt[3] == 0x4B) { /* iris */
-        out[k++] = 0;
-        out[k++] = 0;
-        out[k++] = (uint8_t)((s->iris >> 4) & 0xF);
-        out[k++] = (uint8_t)(s->iris & 0xF);
-    } else {
-        uint16_t v = pkt[3] == 0x47 ? s->zoom : s->focus;
-        for (int sh = 12; sh >= 0; sh -= 4)
-            out[k++] = (uint8_t)((v >> sh) & 0xF);
-    }
-    out[k++] = 0xFF;
-    sim_send(s, out, k, mode == SIM_SPLIT);
+    return k + sim_answer(s->zoom, s->focus, s->iris, s->no_block, s->no_version, pkt, n, out + k);
 }
 
 static void *sim_main(void *arg)
@@ -160,10 +196,18 @@ static void *sim_main(void *arg)
                 sim_new_line(s);
                 s->mode = SIM_ANSWER;
             }
+            pthread_mutex_unlock(&s->lock);
         } else if (mode != SIM_STALL && mode != SIM_STALL_ONCE) {
-            sim_reply(s, pkt, n, mode);
+            uint8_t out[64];
+            size_t k = sim_reply(s, pkt, n, mode, out);
+            int late = s->late_every > 0 && ++s->replies % s->late_every == 0 ? s->late_ms : 0;
+            pthread_mutex_unlock(&s->lock);
+            if (late > 0)
+                sleep_ms(late); /* a slow camera: busy, it reads nothing meanwhile */
+            sim_send(s, out, k, mode == SIM_SPLIT);
+        } else {
+            pthread_mutex_unlock(&s->lock);
         }
-        pthread_mutex_unlock(&s->lock);
         n = 0;
     }
     return NULL;
