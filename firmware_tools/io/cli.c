@@ -4,6 +4,33 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include "zoomcal/zoomcal.h"
+
+static const char *g_prog = "zc";
+
+const char *zcfw_cli_prog(void)
+{
+    return g_prog;
+}
+
+void zcfw_cli_deprecated(const char *old_name, const char *new_name)
+{
+    fprintf(stderr, "%s: note: %s is deprecated, use %s (the old spelling still works)\n",
+            g_prog, old_name, new_name);
+}
+
+const char zcfw_cli_lens_help[] =
+    "  --port SOURCE        the lens: a tty path (/dev/ttyUSB0), udp:HOST[:PORT] (Sony VISCA\n"
+    "                       over IP, port 52381 by default) or tcp:HOST:PORT (raw VISCA bytes)\n"
+    "  --address N          VISCA camera address 1..7 (default 1)\n"
+    "  --baud B             serial rate 9600, 19200 or 38400 baud (default 9600; tty only)\n"
+    "  --timeout MS         wait for each lens reply, milliseconds (default 200); a reply\n"
+    "                       later than this is dropped, never taken for another inquiry,\n"
+    "                       and reported once on stderr, then counted\n"
+    "  --no-block           ask CAM_ZoomPosInq and CAM_FocusPosInq instead of the lens block\n"
+    "                       inquiry (default: the block inquiry, and these two automatically\n"
+    "                       when the camera refuses or ignores it)\n"
+    "  --lens-iris          also read the iris position (CAM_IrisPosInq)\n";
 
 volatile sig_atomic_t zcfw_cli_stop = 0;
 
@@ -34,9 +61,18 @@ void zcfw_cli_error(const char *prog, const char *msg)
     fprintf(stderr, "%s: %s\n", prog, msg);
 }
 
+/* The usage lines of a help text: up to its first blank line. */
+static void print_usage(FILE *f, const char *help)
+{
+    const char *end = strstr(help, "\n\n");
+    fprintf(f, "%.*s\n", end ? (int)(end - help) : (int)strlen(help), help);
+}
+
 static int usage_error(const char *prog, const char *usage, const char *msg)
 {
-    fprintf(stderr, "%s: %s\n%s", prog, msg, usage);
+    fprintf(stderr, "%s: %s\n", prog, msg);
+    print_usage(stderr, usage);
+    fprintf(stderr, "(%s --help describes every option)\n", prog);
     return ZCFW_EXIT_USAGE;
 }
 
@@ -45,11 +81,16 @@ int zcfw_cli_parse(int argc, char **argv, int (*is_flag)(const char *name),
 {
     const char *prog = prog_name(argv[0]);
     char msg[600], name[64];
+    g_prog = prog;
     for (int i = 1; i < argc; i++) {
         const char *arg = argv[i], *value = NULL, *eq;
         int rc;
         if (strcmp(arg, "--help") == 0 || strcmp(arg, "-h") == 0) {
             fputs(usage, stdout);
+            return 3;
+        }
+        if (strcmp(arg, "--version") == 0) {
+            printf("%s (zoomcal) %s\n", prog, ZOOMCAL_VERSION_STRING);
             return 3;
         }
         if (strncmp(arg, "--", 2) != 0) {
@@ -129,31 +170,58 @@ int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsig
                          int (*emit)(void *ctx, const zcfw_positions *p), void *ctx)
 {
     int64_t period_ms = (int64_t)(1000.0 / rate_hz + 0.5), next = zcfw_monotonic_ms();
-    unsigned emitted = 0;
+    unsigned emitted = 0, repeats = 0;
+    char last_err[sizeof s->err] = "";
+    int rc_exit = ZCFW_EXIT_OK;
     if (period_ms < 1)
         period_ms = 1;
     while (!zcfw_cli_stop && (count == 0 || emitted < count)) {
         zcfw_positions p;
         int rc = zcfw_source_read(s, &p);
+        zcfw_source_print_notices(s, prog);
         if (rc == ZCFW_OK) {
-            if (emit(ctx, &p) != 0)
-                return ZCFW_EXIT_ERROR;
+            if (last_err[0] != '\0') {
+                fprintf(stderr, "%s: positions again after %u failed reading%s\n", prog,
+                        repeats + 1, repeats ? "s" : "");
+                last_err[0] = '\0';
+                repeats = 0;
+            }
+            if (emit(ctx, &p) != 0) {
+                rc_exit = ZCFW_EXIT_ERROR;
+                break;
+            }
             fflush(stdout);
             emitted++;
         } else {
-            zcfw_cli_error(prog, s->err);
-            if (s->kind != 2 || rc == ZCFW_ERR_INVAL)
-                return ZCFW_EXIT_ERROR;
+            if (s->kind != 2 || rc == ZCFW_ERR_INVAL) {
+                zcfw_cli_error(prog, s->err);
+                rc_exit = ZCFW_EXIT_ERROR;
+                break;
+            }
+            if (strcmp(last_err, s->err) == 0) {
+                repeats++; /* counted, not repeated line after line */
+            } else {
+                if (repeats > 0)
+                    fprintf(stderr, "%s: (the error above repeated %u more times)\n", prog,
+                            repeats);
+                zcfw_cli_error(prog, s->err);
+                snprintf(last_err, sizeof last_err, "%s", s->err);
+                repeats = 0;
+            }
         }
         next += period_ms;
         if (zcfw_monotonic_ms() > next)
             next = zcfw_monotonic_ms(); /* fell behind (slow device): do not burst */
         if ((count == 0 || emitted < count) && zcfw_source_wait(s, next) != ZCFW_OK) {
             zcfw_cli_error(prog, s->err);
-            return ZCFW_EXIT_ERROR;
+            rc_exit = ZCFW_EXIT_ERROR;
+            break;
         }
     }
-    return ZCFW_EXIT_OK;
+    if (repeats > 0)
+        fprintf(stderr, "%s: (the error above repeated %u more times)\n", prog, repeats);
+    zcfw_source_print_summary(s, prog);
+    return rc_exit;
 }
 
 int zcfw_cli_sampling_option(zcfw_cli_sampling *smp, const char *name, const char *value,
@@ -198,6 +266,7 @@ void zcfw_cli_sampling_init(zcfw_source_opts *src, zcfw_cli_sampling *smp, doubl
 
 int zcfw_cli_missing(const char *prog, const char *option, const char *usage)
 {
-    fprintf(stderr, "%s: %s is required\n%s", prog, option, usage);
-    return ZCFW_EXIT_USAGE;
+    char msg[200];
+    snprintf(msg, sizeof msg, "%s is required", option);
+    return usage_error(prog, usage, msg);
 }

@@ -13,6 +13,7 @@ void zcfw_source_opts_init(zcfw_source_opts *o)
     memset(o, 0, sizeof *o);
     o->address = 1;
     o->baud = 9600;
+    o->timeout_ms = ZCFW_VISCA_TIMEOUT_MS;
     o->units = ZCFW_UNITS_COUNTS;
     for (int a = 0; a < ZCFW_AXIS_COUNT; a++)
         o->axis[a].index = -1;
@@ -63,16 +64,25 @@ int zcfw_source_option(zcfw_source_opts *o, const char *name, const char *value,
             }
             return 1;
         }
-    if (strcmp(name, "--chip") == 0 || strcmp(name, "--encoders") == 0) {
+    if (strcmp(name, "--chip") == 0) {
+        o->chip = value;
+    } else if (strcmp(name, "--encoders") == 0) {
+        zcfw_cli_deprecated("--encoders", "--chip");
         o->chip = value;
     } else if (strcmp(name, "--port") == 0) {
         o->port = value;
     } else if (strcmp(name, "--lens") == 0) {
         if (strncmp(value, "visca:", 6) != 0 || value[6] == '\0') {
-            snprintf(err, cap, "--lens %s: expected visca:/dev/ttyXXX", value);
+            snprintf(err, cap, "--lens %s: expected visca:SOURCE, SOURCE a tty path, "
+                     "udp:HOST[:PORT] or tcp:HOST:PORT", value);
             return ZCFW_ERR_INVAL;
         }
         o->port = value + 6;
+    } else if (strcmp(name, "--timeout") == 0) {
+        if (!zcfw_cli_unsigned(value, 1, 60000, &o->timeout_ms)) {
+            snprintf(err, cap, "--timeout %s: expected milliseconds 1..60000 per lens reply", value);
+            return ZCFW_ERR_INVAL;
+        }
     } else if (strcmp(name, "--address") == 0) {
         if (!zcfw_cli_unsigned(value, 1, 7, &o->address)) {
             snprintf(err, cap, "--address %s: expected a VISCA address 1..7", value);
@@ -153,9 +163,18 @@ int zcfw_source_open(zcfw_source *s, const zcfw_source_opts *o)
                                          (o->axis[2].enabled && o->axis[2].index >= 0))))
         return src_fail(s, ZCFW_ERR_INVAL, "--home needs an encoder index line (--zoom A,B,INDEX)");
     if (o->port != NULL) {
+        if (zcfw_net_is_spec(o->port)) { /* a spelling error is a usage error */
+            int kind;
+            char host[256];
+            unsigned port;
+            if (zcfw_net_parse(o->port, &kind, host, sizeof host, &port, s->err,
+                               sizeof s->err) != ZCFW_OK)
+                return ZCFW_ERR_INVAL;
+        }
         rc = zcfw_visca_port_open(&s->lens, o->port, o->baud, o->address);
         if (rc != ZCFW_OK)
-            return src_fail(s, rc, s->lens.err);
+            return src_fail(s, rc == ZCFW_ERR_INVAL ? ZCFW_ERR_IO : rc, s->lens.err);
+        s->lens.timeout_ms = (int)o->timeout_ms;
         s->kind = 2;
     } else {
         rc = zcfw_encoders_open(&s->enc, o->chip, o->axis, "zoomcal");
@@ -251,6 +270,34 @@ int zcfw_source_wait(zcfw_source *s, int64_t deadline_ms)
             nanosleep(&ts, NULL);
         }
     }
+}
+
+void zcfw_source_print_notices(zcfw_source *s, const char *prog)
+{
+    char *line, *nl;
+    if (s->kind != 2 || s->lens.notice[0] == '\0')
+        return;
+    for (line = s->lens.notice; (nl = strchr(line, '\n')) != NULL; line = nl + 1)
+        fprintf(stderr, "%s: %.*s\n", prog, (int)(nl - line), line);
+    s->lens.notice[0] = '\0';
+}
+
+void zcfw_source_print_summary(const zcfw_source *s, const char *prog)
+{
+    const zcfw_visca_port *p = &s->lens;
+    if (s->kind != 2 || (p->late == 0 && p->timeouts == 0 && p->hangups == 0 &&
+                         p->retransmits == 0 && p->link.stale == 0 && p->link.duplicates == 0))
+        return;
+    fprintf(stderr, "%s: %s: %u late replies dropped", prog, zcfw_visca_port_name(p), p->late);
+    if (p->late_max_ms > 0)
+        fprintf(stderr, " (latest %lld ms after its inquiry)", (long long)p->late_max_ms);
+    fprintf(stderr, ", %u timeouts, %u hang-ups, %u reconnections", p->timeouts, p->hangups,
+            p->reconnects);
+    if (p->kind == ZCFW_PORT_UDP)
+        fprintf(stderr, ", %u retransmissions, %u stale and %u duplicate replies dropped, "
+                "%u sequence resets", p->retransmits, p->link.stale, p->link.duplicates,
+                p->link.resets);
+    fprintf(stderr, "\n");
 }
 
 void zcfw_source_close(zcfw_source *s)

@@ -3,9 +3,13 @@
  * record the motor positions in DIR/captures.csv, the manifest zoomcal reads.
  *
  *   zc-capture --device /dev/video0 --frames 32 --out DIR
- *              [--format grey|yuyv] [--size 640x480] [--count 1] [--timeout-ms 2000]
- *              [--lens visca:/dev/ttyUSB0 [--address 1] | --encoders CHIP --zoom A,B ...]
+ *              [--format grey|yuyv] [--image-size 640x480] [--count 1] [--frame-timeout 2000]
+ *              [--lens visca:SOURCE [--address 1] [--timeout 200] | --chip CHIP --zoom A,B ...]
  *              [--axes FILE] [--units counts|steps|norm] [--max-move 2]
+ *
+ * SOURCE as in zc-lens: a tty path, udp:HOST[:PORT] or tcp:HOST:PORT. Old spellings still
+ * accepted with a note: --size (--image-size), --timeout-ms (--frame-timeout), --encoders
+ * (--chip).
  *
  * Per capture: positions are read, N frames streamed and averaged (the paper averages 32
  * to suppress line jitter), positions read again; if any axis moved by more than
@@ -24,11 +28,34 @@
 #include "zcfw/files.h"
 #include "zcfw/v4l2_capture.h"
 
-static const char usage[] =
+static const char usage_head[] =
     "usage: zc-capture --device /dev/videoN --out DIR [--frames 32] [--format grey|yuyv]\n"
-    "                  [--size WxH] [--count N] [--timeout-ms MS] [--max-move RAW]\n"
-    "                  [--lens visca:/dev/ttyUSB0 [--address A] [--baud B] | --encoders CHIP\n"
-    "                   --zoom A,B [--focus A,B] [--iris A,B]] [--axes FILE] [--units U]\n";
+    "                  [--image-size WxH] [--count N] [--frame-timeout MS] [--max-move RAW]\n"
+    "                  [--lens visca:SOURCE [--address A] [--baud B] [--timeout MS] | --chip CHIP\n"
+    "                   --zoom A,B [--focus A,B] [--iris A,B]] [--axes FILE] [--units U]\n"
+    "\n"
+    "Average N frames of a V4L2 camera into a 16-bit PGM (value = mean grey x 256) and append\n"
+    "the motor positions, read before and after, to DIR/captures.csv.\n"
+    "\n"
+    "  --device PATH        V4L2 device (default /dev/video0)\n"
+    "  --out DIR            output directory, created if missing; required\n"
+    "  --frames N           frames averaged per capture, 1..%u (default 32)\n"
+    "  --format F           grey or yuyv (luma used) (default grey)\n"
+    "  --image-size WxH     frame size in pixels, refused if the camera substitutes another\n"
+    "                       (default 640x480; --size is the old spelling)\n"
+    "  --count N            captures to take, 1..9999 (default 1)\n"
+    "  --frame-timeout MS   wait for each frame, milliseconds (default 2000; --timeout-ms is\n"
+    "                       the old spelling)\n"
+    "  --max-move RAW       refuse a capture when an axis moved more than this many raw units\n"
+    "                       during its frames (default 2)\n"
+    "  --lens visca:SOURCE  the lens (SOURCE as --port below), or encoders: --chip CHIP\n"
+    "                       --zoom A,B [--focus A,B] [--iris A,B] (line offsets 0..1023)\n";
+static const char usage_tail[] =
+    "  --axes FILE          axis config (axis,lo,hi,counts_per_step) for --units steps|norm\n"
+    "  --units U            counts (default), steps or norm\n"
+    "  --help, --version\n"
+    "Exit status: 0 ok, 1 a missing device, a refused format or an unwritable file, 2 usage.\n";
+static char usage[6144];
 
 typedef struct opts {
     zcfw_source_opts src;
@@ -67,15 +94,20 @@ static int option(void *ctx, const char *name, const char *value, char *err, siz
     } else if (strcmp(name, "--count") == 0) {
         if (!zcfw_cli_unsigned(value, 1, 9999, &o->count))
             return snprintf(err, cap, "--count %s: expected 1..9999 captures", value), -1;
-    } else if (strcmp(name, "--timeout-ms") == 0) {
+    } else if (strcmp(name, "--frame-timeout") == 0 || strcmp(name, "--timeout-ms") == 0) {
+        if (strcmp(name, "--timeout-ms") == 0)
+            zcfw_cli_deprecated("--timeout-ms", "--frame-timeout (--timeout is the lens's)");
         if (!zcfw_cli_unsigned(value, 1, 600000, &o->timeout_ms))
-            return snprintf(err, cap, "--timeout-ms %s: expected 1..600000", value), -1;
+            return snprintf(err, cap, "%s %s: expected milliseconds 1..600000 per frame", name,
+                            value), -1;
     } else if (strcmp(name, "--max-move") == 0) {
         if (!zcfw_cli_unsigned(value, 0, 1000000, &o->max_move))
             return snprintf(err, cap, "--max-move %s: expected raw units >= 0", value), -1;
-    } else if (strcmp(name, "--size") == 0) {
+    } else if (strcmp(name, "--image-size") == 0 || strcmp(name, "--size") == 0) {
+        if (strcmp(name, "--size") == 0)
+            zcfw_cli_deprecated("--size", "--image-size");
         if (!parse_size(value, &o->width, &o->height))
-            return snprintf(err, cap, "--size %s: expected WIDTHxHEIGHT, e.g. 640x480", value), -1;
+            return snprintf(err, cap, "%s %s: expected WIDTHxHEIGHT, e.g. 640x480", name, value), -1;
     } else if (strcmp(name, "--format") == 0) {
         if (strcmp(value, "grey") == 0 || strcmp(value, "GREY") == 0)
             o->fmt = ZCFW_PIX_GREY;
@@ -118,7 +150,7 @@ static int capture_one(capture_ctx *c)
     char path[4096], err[4200];
     int rc;
     memset(&before, 0, sizeof before);
-    if (c->src != NULL && zcfw_source_read(c->src, &before) != ZCFW_OK) {
+    if (c->src != NULL && (rc = zcfw_source_read(c->src, &before), zcfw_source_print_notices(c->src, "zc-capture"), rc) != ZCFW_OK) {
         zcfw_cli_error("zc-capture", c->src->err);
         return ZCFW_EXIT_ERROR;
     }
@@ -128,7 +160,9 @@ static int capture_one(capture_ctx *c)
         return ZCFW_EXIT_ERROR;
     }
     if (c->src != NULL) {
-        if (zcfw_source_read(c->src, &after) != ZCFW_OK) {
+        rc = zcfw_source_read(c->src, &after);
+        zcfw_source_print_notices(c->src, "zc-capture");
+        if (rc != ZCFW_OK) {
             zcfw_cli_error("zc-capture", c->src->err);
             return ZCFW_EXIT_ERROR;
         }
@@ -182,6 +216,11 @@ int main(int argc, char **argv)
     capture_ctx c;
     int rc, have_src;
     memset(&o, 0, sizeof o);
+    {
+        char head[sizeof usage_head + 16];
+        snprintf(head, sizeof head, usage_head, ZCFW_AVG_MAX_FRAMES);
+        snprintf(usage, sizeof usage, "%s%s%s", head, zcfw_cli_lens_help, usage_tail);
+    }
     zcfw_source_opts_init(&o.src);
     o.device = "/dev/video0";
     o.frames = 32;
@@ -228,8 +267,10 @@ int main(int argc, char **argv)
     free(c.avg.sum);
     free(c.image);
 done:
-    if (have_src)
+    if (have_src) {
+        zcfw_source_print_summary(&src, "zc-capture");
         zcfw_source_close(&src);
+    }
     zcfw_v4l2_close(&cam);
     return rc;
 }

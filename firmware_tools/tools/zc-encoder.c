@@ -20,7 +20,24 @@
 static const char usage[] =
     "usage: zc-encoder --chip CHIP --zoom A,B[,INDEX] [--focus A,B[,INDEX]] [--iris A,B[,INDEX]]\n"
     "                  [--rate HZ] [--count N] [--axes FILE] [--units counts|steps|norm]\n"
-    "                  [--home] [--home-run OUT.csv] [--min-span COUNTS]\n";
+    "                  [--home] [--home-run OUT.csv] [--min-span COUNTS]\n"
+    "\n"
+    "Motor positions from quadrature encoders on GPIO lines (libgpiod), one JSON line per\n"
+    "sample with each axis's count and its lost-edge counters.\n"
+    "\n"
+    "  --chip CHIP          GPIO chip (gpiochip0 or /dev/gpiochip0); required\n"
+    "  --zoom A,B[,INDEX]   line offsets 0..1023 of the A and B channels and the index pulse\n"
+    "  --focus A,B[,INDEX]  the same for focus; --iris A,B[,INDEX] for the iris\n"
+    "  --rate HZ            samples per second, 0.01..1000 (default 10)\n"
+    "  --count N            stop after N samples (default 0: until Ctrl-C)\n"
+    "  --axes FILE          axis config (axis,lo,hi,counts_per_step) for --units steps|norm\n"
+    "  --units U            counts (default: x4 quadrature counts), steps or norm\n"
+    "  --home               zero each axis at its index pulse (needs INDEX lines)\n"
+    "  --home-run OUT.csv   track the travel while the motors are driven end to end and\n"
+    "                       write the end stops found as an axis config on exit\n"
+    "  --min-span COUNTS    least travel --home-run accepts per axis (default 100)\n"
+    "  --help, --version\n"
+    "Exit status: 0 ok, 1 a missing chip, a busy line or no permission, 2 usage error.\n";
 
 typedef struct opts {
     zcfw_source_opts src;

@@ -2,8 +2,11 @@
  * zc-monitor: the current intrinsics of a zoom lens, from its motor positions and a
  * zoom/focus table, as JSON lines at a chosen rate.
  *
- *   zc-monitor --table lens.zct (--chip CHIP --zoom A,B --focus A,B | --port /dev/ttyUSB0)
- *              [--rate 10] [--count N] [--axes FILE] [--units counts|steps|norm]
+ *   zc-monitor --table lens.zct (--chip CHIP --zoom A,B --focus A,B | --port SOURCE)
+ *              [--timeout 200] [--rate 10] [--count N] [--axes FILE] [--units counts|steps|norm]
+ *
+ * SOURCE as in zc-lens: a tty path, udp:HOST[:PORT] or tcp:HOST:PORT, with the same
+ * reply matching (no late reply is ever taken for another inquiry).
  *
  * Positions must be in the units the table was built in (--units with --axes as at
  * capture time). Each line carries "clamped":true when a motor is outside its end stops
@@ -17,10 +20,25 @@
 #include "zcfw/cli.h"
 #include "zcfw/monitor.h"
 
-static const char usage[] =
-    "usage: zc-monitor --table FILE.zct (--chip CHIP --zoom A,B [--focus A,B] | --port TTY\n"
-    "                  [--address A] [--baud B]) [--rate HZ] [--count N] [--axes FILE]\n"
-    "                  [--units counts|steps|norm]\n";
+static const char usage_head[] =
+    "usage: zc-monitor --table FILE.zct (--chip CHIP --zoom A,B [--focus A,B] | --port SOURCE\n"
+    "                  [--address A] [--baud B] [--timeout MS]) [--rate HZ] [--count N]\n"
+    "                  [--axes FILE] [--units counts|steps|norm]\n"
+    "\n"
+    "The current intrinsics of a zoom lens from its motor positions and a zoom/focus table,\n"
+    "one JSON line per sample (\"clamped\":true outside the end stops or the table).\n"
+    "\n"
+    "  --table FILE.zct     the table (zoomcal table build), positions in its units\n"
+    "  --chip CHIP          GPIO chip of the quadrature encoders (gpiochip0, /dev/gpiochip0)\n"
+    "  --zoom A,B[,INDEX]   encoder line offsets 0..1023 (also --focus, --iris)\n";
+static const char usage_tail[] =
+    "  --rate HZ            samples per second, 0.01..1000 (default 10)\n"
+    "  --count N            stop after N samples (default 0: until Ctrl-C)\n"
+    "  --axes FILE          axis config (axis,lo,hi,counts_per_step) for --units steps|norm\n"
+    "  --units U            counts (default), steps or norm, as the table was built\n"
+    "  --help, --version\n"
+    "Exit status: 0 ok, 1 a missing or invalid table or device, 2 usage error.\n";
+static char usage[4096];
 
 typedef struct opts {
     zcfw_source_opts src;
@@ -110,6 +128,7 @@ int main(int argc, char **argv)
     size_t len = 0;
     int rc;
     memset(&o, 0, sizeof o);
+    snprintf(usage, sizeof usage, "%s%s%s", usage_head, zcfw_cli_lens_help, usage_tail);
     zcfw_cli_sampling_init(&o.src, &o.smp, 10, 1000);
     rc = zcfw_cli_parse(argc, argv, zcfw_source_is_flag, option, &o, usage);
     if (rc != 0)

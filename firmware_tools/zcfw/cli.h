@@ -28,11 +28,24 @@ typedef int (*zcfw_cli_option_fn)(void *ctx, const char *name, const char *value
 
 /*
  * Walk argv: "--name value", "--name=value", or a flag ("--name") when is_flag(name).
- * "--help"/"-h" prints usage to stdout and returns 3. A usage problem prints
- * "PROG: what" and the usage to stderr and returns ZCFW_EXIT_USAGE. Otherwise 0.
+ * `help` is the tool's whole help text: its usage lines, a blank line, then every option
+ * with its units and default. "--help"/"-h" prints it to stdout and returns 3;
+ * "--version" prints "PROG (zoomcal) VERSION" and returns 3. A usage problem prints
+ * "PROG: what", the usage lines and a pointer to --help to stderr and returns
+ * ZCFW_EXIT_USAGE. Otherwise 0.
  */
 int zcfw_cli_parse(int argc, char **argv, int (*is_flag)(const char *name),
                    zcfw_cli_option_fn fn, void *ctx, const char *usage);
+
+/* The running tool's name (argv[0]'s last component once zcfw_cli_parse ran, else "zc"). */
+const char *zcfw_cli_prog(void);
+
+/* Print "PROG: OLD is deprecated, use NEW" to stderr (an old spelling still accepted). */
+void zcfw_cli_deprecated(const char *old_name, const char *new_name);
+
+/* The help text lines every lens tool shares: --port/--lens SOURCE spelling, --address,
+ * --baud, --timeout, --no-block, --lens-iris (each with units and default). */
+extern const char zcfw_cli_lens_help[];
 
 /* Unsigned integer in [lo, hi]; 0 if not one. */
 int zcfw_cli_unsigned(const char *s, unsigned lo, unsigned hi, unsigned *out);
@@ -47,8 +60,11 @@ void zcfw_cli_print_positions(FILE *f, const zcfw_positions *p);
  * The tools' sampling loop: every 1/rate_hz seconds read the source and hand the
  * positions to emit (which prints a JSON line), until `count` readings were emitted
  * (0 = until SIGINT/SIGTERM) or emit returns non-zero. A lens that times out, answers
- * with an error or hangs up is reported on stderr and asked again at the next tick (the
- * port reconnects on its own); an encoder read error ends the loop. Returns an exit code.
+ * with an error or hangs up is reported on stderr (an error repeated reading after
+ * reading is printed once, then counted, and the recovery is reported) and asked again at
+ * the next tick (the port reconnects on its own); the lens's notices are printed as they
+ * come and its counts at the end; an encoder read error ends the loop. Returns an exit
+ * code.
  */
 int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsigned count,
                          int (*emit)(void *ctx, const zcfw_positions *p), void *ctx);

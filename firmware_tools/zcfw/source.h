@@ -1,6 +1,7 @@
 /*
  * Motor positions from either source, for the tools: quadrature encoders on GPIO lines
- * (zcfw/gpio_encoders.h) or a VISCA lens/camera on a serial port (zcfw/visca_port.h).
+ * (zcfw/gpio_encoders.h) or a VISCA lens/camera (zcfw/visca_port.h) on a serial port,
+ * over VISCA over IP (udp:HOST[:PORT]) or a raw VISCA TCP stream (tcp:HOST:PORT).
  *
  * Positions are reported in one of three units (--units):
  *   counts  raw: encoder counts (x4), or the camera's VISCA position value
@@ -25,11 +26,12 @@ typedef enum zcfw_units { ZCFW_UNITS_COUNTS = 0, ZCFW_UNITS_STEPS, ZCFW_UNITS_NO
 
 /* Source options as given on the command line (strings are borrowed from argv). */
 typedef struct zcfw_source_opts {
-    const char *chip;                         /* --chip / --encoders CHIP */
+    const char *chip;                         /* --chip CHIP (--encoders: deprecated) */
     zcfw_gpio_axis_cfg axis[ZCFW_AXIS_COUNT]; /* --zoom/--focus/--iris A,B[,INDEX] */
-    const char *port;                         /* --port PATH / --lens visca:PATH */
+    const char *port;                         /* --port SOURCE / --lens visca:SOURCE */
     unsigned address;                         /* --address 1..7 (1) */
     unsigned baud;                            /* --baud 9600|19200|38400 (9600) */
+    unsigned timeout_ms;                      /* --timeout MS per lens reply (200) */
     int lens_iris;                            /* --lens-iris: also ask the iris position */
     int no_block;                             /* --no-block: two inquiries, not the block */
     int home;                                 /* --home: zero each axis at its index */
@@ -37,7 +39,7 @@ typedef struct zcfw_source_opts {
     zcfw_units units;                         /* --units counts|steps|norm */
 } zcfw_source_opts;
 
-/* Defaults: no source, address 1, 9600 baud, counts. */
+/* Defaults: no source, address 1, 9600 baud, 200 ms lens timeout, counts. */
 void zcfw_source_opts_init(zcfw_source_opts *o);
 
 /*
@@ -88,6 +90,18 @@ int zcfw_source_read(zcfw_source *s, zcfw_positions *p);
 int zcfw_source_wait(zcfw_source *s, int64_t deadline_ms);
 
 void zcfw_source_close(zcfw_source *s);
+
+/*
+ * Print the lens's once-only notices (first late reply, block-inquiry fallback) to
+ * stderr as "PROG: line" and clear them; nothing for encoders.
+ */
+void zcfw_source_print_notices(zcfw_source *s, const char *prog);
+
+/*
+ * Print what the lens source counted, if anything happened ("PROG: SOURCE: N late
+ * replies dropped (longest L ms), T timeouts, ..."), to stderr; nothing for encoders.
+ */
+void zcfw_source_print_summary(const zcfw_source *s, const char *prog);
 
 /* Wall clock (CLOCK_REALTIME), microseconds since 1970-01-01 UTC. */
 int64_t zcfw_wall_us(void);
