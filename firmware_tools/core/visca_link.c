@@ -22,6 +22,8 @@ void zcfw_visca_link_reconnected(zcfw_visca_link *l)
         return;
     l->state = ZCFW_LINK_IDLE;
     l->synced = l->framing == ZCFW_LINK_STREAM;
+    l->barriers_seen = l->barriers_sent; /* a fresh line: nothing of ours is on the way */
+    l->no_version = 0;
 }
 
 int zcfw_visca_link_request(zcfw_visca_link *l, zcfw_visca_inq which, uint8_t *out,
