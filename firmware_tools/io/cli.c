@@ -171,7 +171,7 @@ int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsig
 {
     int64_t period_ms = (int64_t)(1000.0 / rate_hz + 0.5), next = zcfw_monotonic_ms();
     unsigned emitted = 0, repeats = 0;
-    char last_err[sizeof s->err] = "";
+    int last_rc = 0; /* status of the failed readings since the last good one */
     int rc_exit = ZCFW_EXIT_OK;
     if (period_ms < 1)
         period_ms = 1;
@@ -180,10 +180,12 @@ int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsig
         int rc = zcfw_source_read(s, &p);
         zcfw_source_print_notices(s, prog);
         if (rc == ZCFW_OK) {
-            if (last_err[0] != '\0') {
-                fprintf(stderr, "%s: positions again after %u failed reading%s\n", prog,
-                        repeats + 1, repeats ? "s" : "");
-                last_err[0] = '\0';
+            if (last_rc != 0) {
+                if (repeats > 0)
+                    fprintf(stderr, "%s: (the error above repeated %u more times)\n", prog,
+                            repeats);
+                fprintf(stderr, "%s: positions again\n", prog);
+                last_rc = 0;
                 repeats = 0;
             }
             if (emit(ctx, &p) != 0) {
@@ -198,14 +200,14 @@ int zcfw_cli_sample_loop(const char *prog, zcfw_source *s, double rate_hz, unsig
                 rc_exit = ZCFW_EXIT_ERROR;
                 break;
             }
-            if (strcmp(last_err, s->err) == 0) {
-                repeats++; /* counted, not repeated line after line */
+            if (rc == last_rc) {
+                repeats++; /* the same failure again: counted, not printed line after line */
             } else {
                 if (repeats > 0)
                     fprintf(stderr, "%s: (the error above repeated %u more times)\n", prog,
                             repeats);
                 zcfw_cli_error(prog, s->err);
-                snprintf(last_err, sizeof last_err, "%s", s->err);
+                last_rc = rc;
                 repeats = 0;
             }
         }

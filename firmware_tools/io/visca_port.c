@@ -121,6 +121,7 @@ int zcfw_visca_port_open(zcfw_visca_port *p, const char *source, unsigned baud, 
         }
     }
     zcfw_visca_link_init(&p->link, address, is_stream(p) ? ZCFW_LINK_STREAM : ZCFW_LINK_IP, 0);
+    p->settle = is_stream(p);
     return ZCFW_OK;
 }
 
@@ -139,6 +140,7 @@ static int reconnect(zcfw_visca_port *p)
             p->reconnects++;
             zcfw_visca_rx_init(&p->rx);
             zcfw_visca_link_reconnected(&p->link);
+            p->settle = is_stream(p);
             if (p->block < 0)
                 p->block = 0; /* another camera may be there now: try the block again */
             return ZCFW_OK;
@@ -214,6 +216,33 @@ static int on_event(zcfw_visca_port *p, int ev, zcfw_visca_inq which, int64_t no
 }
 
 /*
+ * Drop whatever arrives until the line was quiet for two timeouts (at most 20 timeouts in
+ * all: a line that never goes quiet is left to the barrier).
+ */
+static int settle(zcfw_visca_port *p)
+{
+    uint8_t in[256];
+    size_t got;
+    int64_t end = zcfw_monotonic_ms() + 20 * (int64_t)p->timeout_ms;
+    for (;;) {
+        int rc = t_read(p, in, sizeof in, 2 * p->timeout_ms, &got);
+        if (rc == ZCFW_ERR_TIMEOUT)
+            break;
+        if (rc != ZCFW_OK)
+            return rc;
+        p->settled_bytes += (uint32_t)got;
+        if (zcfw_monotonic_ms() >= end) {
+            p->link.synced = 0; /* still talking: resynchronise with a barrier */
+            p->link.mark = p->link.barriers_sent;
+            break;
+        }
+    }
+    p->settle = 0;
+    zcfw_visca_rx_init(&p->rx);
+    return ZCFW_OK;
+}
+
+/*
  * Send what the link asks for (barrier/RESET first when unsynchronised, then the
  * inquiry) and wait for the inquiry's answer: one attempt, each message within
  * timeout_ms. Returns ZCFW_OK, ZCFW_ERR_VISCA, ZCFW_ERR_TIMEOUT (*what = the message that
@@ -225,6 +254,8 @@ static int attempt(zcfw_visca_port *p, zcfw_visca_inq which, zcfw_visca_lens *ou
     size_t mlen, got;
     int rc, sent, requests = 0;
     const int resend_ms = p->timeout_ms / 3 > 0 ? p->timeout_ms / 3 : 1;
+    if (p->settle && (rc = settle(p)) != ZCFW_OK)
+        return rc;
 next_request:
     if (++requests > 6) { /* the camera keeps asking for a new request: give up this attempt */
         *what = ZCFW_LINK_SENT_INQUIRY;

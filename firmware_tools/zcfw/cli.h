@@ -60,7 +60,7 @@ void zcfw_cli_print_positions(FILE *f, const zcfw_positions *p);
  * The tools' sampling loop: every 1/rate_hz seconds read the source and hand the
  * positions to emit (which prints a JSON line), until `count` readings were emitted
  * (0 = until SIGINT/SIGTERM) or emit returns non-zero. A lens that times out, answers
- * with an error or hangs up is reported on stderr (an error repeated reading after
+ * with an error or hangs up is reported on stderr (the same kind of failure reading after
  * reading is printed once, then counted, and the recovery is reported) and asked again at
  * the next tick (the port reconnects on its own); the lens's notices are printed as they
  * come and its counts at the end; an encoder read error ends the loop. Returns an exit

@@ -12,6 +12,11 @@
  * message is also retransmitted (same sequence number) every timeout/3 within its
  * timeout. After a hang-up (serial line gone, TCP connection closed) the source is
  * reopened (every reconnect_ms for up to reconnect_wait_ms) and the inquiry repeated once.
+ * Before the first inquiry on a stream connection (after open and every reconnection) the
+ * line is settled: whatever arrives is dropped until it has been quiet for two timeouts,
+ * so that replies to a previous session's inquiries still queued in the camera (a tool
+ * restarted while the camera was busy) are not read as answers (`settled_bytes` counts
+ * them).
  *
  * Things a tool should tell its user once, not per sample, are appended to `notice` (one
  * line each, '\n'-separated): the first late reply, the fallback from the lens block
@@ -50,6 +55,8 @@ typedef struct zcfw_visca_port {
                                -1 refused or unanswered (separate inquiries until reconnect) */
     uint8_t last_error;     /* VISCA error code of the last ZCFW_ERR_VISCA */
     uint8_t late_reported;  /* the first late reply was noticed */
+    uint8_t settle;         /* stream: settle the line before the next inquiry */
+    uint32_t settled_bytes; /* bytes dropped while settling */
     uint32_t timeouts, hangups, reconnects, retransmits, fallbacks; /* event counters */
     uint32_t late;          /* late replies dropped (also link.late) */
     int64_t pending_sent_ms; /* when the last timed-out inquiry was sent (late latency) */

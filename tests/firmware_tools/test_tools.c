@@ -11,7 +11,9 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include "zoomcal/zoomcal.h"
+#include "zcfw/serial.h"
 #include "visca_sim.h"
+#include "visca_net_sim.h"
 
 static char bin_dir[4096];
 
@@ -34,9 +36,20 @@ static void slurp(int fd, char *buf, size_t cap, size_t *len)
     buf[*len] = '\0';
 }
 
-/* Run bin_dir/tool with args (NULL-terminated), at most 15 s. */
+/* Run bin_dir/tool with args (NULL-terminated), at most 15 s; stop_after_ms > 0: send
+ * it SIGTERM (a user's Ctrl-C) after that long. */
+static void run_tool_for(run_result *r, const char *tool, const char *const *args,
+                         int stop_after_ms);
+
 static void run_tool(run_result *r, const char *tool, const char *const *args)
 {
+    run_tool_for(r, tool, args, 0);
+}
+
+static void run_tool_for(run_result *r, const char *tool, const char *const *args,
+                         int stop_after_ms)
+{
+    pid_t killer = -1;
     char path[4200];
     const char *argv[32];
     int out[2], err[2], status = 0;
@@ -64,6 +77,15 @@ static void run_tool(run_result *r, const char *tool, const char *const *args)
     }
     close(out[1]);
     close(err[1]);
+    if (stop_after_ms > 0) {
+        killer = fork();
+        assert_true(killer >= 0);
+        if (killer == 0) {
+            sleep_ms(stop_after_ms);
+            kill(pid, SIGTERM);
+            _exit(0);
+        }
+    }
     /* outputs are small: read stdout to EOF, then stderr */
     slurp(out[0], r->out, sizeof r->out, &no);
     slurp(err[0], r->err, sizeof r->err, &ne);
@@ -71,6 +93,38 @@ static void run_tool(run_result *r, const char *tool, const char *const *args)
     close(err[0]);
     waitpid(pid, &status, 0);
     r->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (killer > 0) {
+        kill(killer, SIGKILL);
+        waitpid(killer, NULL, 0);
+    }
+}
+
+static int count_of(const char *hay, const char *needle)
+{
+    int n = 0;
+    for (const char *q = hay; (q = strstr(q, needle)) != NULL; q++)
+        n++;
+    return n;
+}
+
+/* Every line of zc-lens output: returns the lines, fails on any with other positions
+ * than the simulated camera's 0x1A2B = 6699, 0xC0DE = 49374. */
+static int right_lines(const char *out)
+{
+    int lines = 0;
+    for (const char *l = out; *l; ) {
+        const char *nl = strchr(l, '\n');
+        size_t len = nl ? (size_t)(nl - l) : strlen(l);
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)len, l);
+        if (strstr(line, "\"zoom\":6699,\"focus\":49374,") == NULL) {
+            print_error("wrong line: %s\n", line);
+            fail();
+        }
+        lines++;
+        l += len + (nl != NULL);
+    }
+    return lines;
 }
 
 static void expect_error(const char *tool, const char *const *args, int code,
@@ -250,6 +304,136 @@ static void monitor_needs_end_stops_for_normalized_units(void **state)
     unlink(table);
 }
 
+/* The issue's slow camera through the tool: replies late, never a wrong line, the late
+ * replies reported once then counted, the errors not repeated line after line. */
+static void lens_tool_never_prints_a_late_reply_as_a_position(void **state)
+{
+    sim *s = *state;
+    run_result r;
+    const char *a[] = {"--port", s->link, "--timeout", "40", "--no-block", "--rate", "20", NULL};
+    pthread_mutex_lock(&s->lock);
+    s->late_every = 1;
+    s->late_ms = 55;
+    pthread_mutex_unlock(&s->lock);
+    run_tool_for(&r, "zc-lens", a, 900);
+    if (getenv("SHOW")) print_message("%s", r.err);
+    assert_int_equal(r.exit_code, 0);
+    right_lines(r.out);
+    assert_int_equal(count_of(r.err, "later than the 40 ms timeout"), 1);
+    assert_true(count_of(r.err, "no reply from camera 1") <= 2); /* collapsed, then counted */
+    assert_non_null(strstr(r.err, "late replies dropped"));
+    assert_null(strstr(r.err, "AddressSanitizer"));
+    /* intermittently late: readings go on, all right */
+    pthread_mutex_lock(&s->lock);
+    s->late_every = 4;
+    s->late_ms = 70;
+    pthread_mutex_unlock(&s->lock);
+    run_tool_for(&r, "zc-lens", a, 1200);
+    if (getenv("SHOW")) print_message("%s", r.err);
+    assert_int_equal(r.exit_code, 0);
+    assert_true(right_lines(r.out) >= 3);
+    assert_int_equal(count_of(r.err, "later than the 40 ms timeout"), 1);
+    assert_non_null(strstr(r.err, "late replies dropped")); /* the closing count */
+}
+
+/* "Done when": a camera without the block inquiry is read at the requested rate, no
+ * options needed. */
+static void lens_tool_reads_a_camera_without_the_block_inquiry_at_the_rate(void **state)
+{
+    sim *s = *state;
+    run_result r;
+    const char *a[] = {"--port", s->link, "--rate", "20", "--count", "10", NULL};
+    pthread_mutex_lock(&s->lock);
+    s->no_block = 1;
+    pthread_mutex_unlock(&s->lock);
+    int64_t t0 = zcfw_monotonic_ms();
+    run_tool(&r, "zc-lens", a);
+    int64_t dt = zcfw_monotonic_ms() - t0;
+    assert_int_equal(r.exit_code, 0);
+    assert_int_equal(right_lines(r.out), 10);
+    assert_int_equal(count_of(r.err, "refused the lens block inquiry (syntax error)"), 1);
+    /* 10 samples at 20 Hz: 9 periods of 50 ms; the bound allows a loaded machine */
+    assert_true(dt >= 440 && dt < 2500);
+}
+
+/* "Done when": VISCA over IP, every 4th datagram lost and one stale reply, read
+ * correctly and continuously, by zc-lens and zc-monitor. */
+static void lens_and_monitor_read_a_lossy_visca_over_ip_camera(void **state)
+{
+    (void)state;
+    netsim *s = netsim_start(0);
+    run_result r;
+    char table[] = "/tmp/zcfw-table-XXXXXX";
+    NETSIM_SET(s, drop_every, 4);
+    NETSIM_SET(s, stale_once, 1);
+    const char *a[] = {"--port", s->spec, "--timeout", "90", "--rate", "50", "--count", "20", NULL};
+    run_tool(&r, "zc-lens", a);
+    if (r.exit_code != 0)
+        print_error("%s", r.err);
+    assert_int_equal(r.exit_code, 0);
+    assert_int_equal(right_lines(r.out), 20);
+    assert_null(strstr(r.err, "no reply")); /* not one reading lost */
+    int fd = mkstemp(table);
+    assert_true(fd >= 0);
+    close(fd);
+    write_table(table, 10000);
+    const char *b[] = {"--table", table, "--port", s->spec, "--timeout", "90", "--count", "5",
+                       "--rate", "50", NULL};
+    run_tool(&r, "zc-monitor", b);
+    assert_int_equal(r.exit_code, 0);
+    assert_true(fabs(json_number(r.out, "fx") - 1669.9) < 1e-6);
+    assert_int_equal(count_of(r.out, "\"fx\":"), 5);
+    unlink(table);
+    /* zc-capture takes the same spelling (it fails on the missing video device, exit 1) */
+    char lens[96];
+    snprintf(lens, sizeof lens, "visca:%s", s->spec);
+    const char *c[] = {"--device", "/dev/video-nonexistent", "--out", "/tmp/zcfw-never",
+                       "--lens", lens, "--timeout", "90", NULL};
+    expect_error("zc-capture", c, 1, "/dev/video-nonexistent", NULL);
+    const char *d[] = {"--port", "udp:127.0.0.1:70000", NULL};
+    expect_error("zc-lens", d, 2, "not a number 1..65535", NULL);
+    const char *e[] = {"--device", "/dev/video0", "--out", "/tmp/x", "--lens", "serial:/dev/tty0", NULL};
+    expect_error("zc-capture", e, 2, "udp:HOST[:PORT] or tcp:HOST:PORT", NULL);
+    netsim_stop(s);
+}
+
+static void every_tool_has_help_and_version_and_one_vocabulary(void **state)
+{
+    (void)state;
+    static const char *const tools[] = {"zc-encoder", "zc-lens", "zc-capture", "zc-monitor"};
+    run_result r;
+    for (int i = 0; i < 4; i++) {
+        const char *h[] = {"--help", NULL}, *v[] = {"--version", NULL};
+        run_tool(&r, tools[i], h);
+        assert_int_equal(r.exit_code, 0);
+        assert_non_null(strstr(r.out, "usage: "));
+        assert_non_null(strstr(r.out, "(default"));
+        if (i != 1) /* zc-lens reads no encoders */
+            assert_non_null(strstr(r.out, "--chip CHIP"));
+        if (i > 0) { /* every lens tool: the same source spelling and timeout */
+            assert_non_null(strstr(r.out, "udp:HOST[:PORT]"));
+            assert_non_null(strstr(r.out, "tcp:HOST:PORT"));
+            assert_non_null(strstr(r.out, "--timeout MS"));
+            assert_non_null(strstr(r.out, "milliseconds (default 200)"));
+        }
+        run_tool(&r, tools[i], v);
+        assert_int_equal(r.exit_code, 0);
+        assert_non_null(strstr(r.out, tools[i]));
+        assert_non_null(strstr(r.out, ZOOMCAL_VERSION_STRING));
+    }
+    /* the old spellings still work, with a note */
+    const char *a[] = {"--device", "/dev/video-nonexistent", "--out", "/tmp/zcfw-never",
+                       "--size", "320x240", "--timeout-ms", "500", "--encoders", "gpiochip0",
+                       "--zoom", "1,2", NULL};
+    run_tool(&r, "zc-capture", a);
+    assert_int_equal(r.exit_code, 1); /* the device, not the options */
+    assert_non_null(strstr(r.err, "--size is deprecated, use --image-size"));
+    assert_non_null(strstr(r.err, "--timeout-ms is deprecated, use --frame-timeout"));
+    assert_non_null(strstr(r.err, "--encoders is deprecated, use --chip"));
+    const char *b[] = {"--port", "/dev/null", "--timeout", "0", NULL};
+    expect_error("zc-lens", b, 2, "--timeout 0", "milliseconds");
+}
+
 int main(int argc, char **argv)
 {
     (void)argc;
@@ -267,6 +451,10 @@ int main(int argc, char **argv)
         cmocka_unit_test_setup_teardown(lens_prints_positions_from_the_simulated_camera, sim_setup, sim_teardown),
         cmocka_unit_test_setup_teardown(monitor_looks_up_intrinsics_for_the_camera_position, sim_setup, sim_teardown),
         cmocka_unit_test_setup_teardown(monitor_needs_end_stops_for_normalized_units, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(lens_tool_never_prints_a_late_reply_as_a_position, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(lens_tool_reads_a_camera_without_the_block_inquiry_at_the_rate, sim_setup, sim_teardown),
+        cmocka_unit_test(lens_and_monitor_read_a_lossy_visca_over_ip_camera),
+        cmocka_unit_test(every_tool_has_help_and_version_and_one_vocabulary),
     };
     return cmocka_run_group_tests_name("firmware_tools/tools", tests, NULL, NULL);
 }
