@@ -284,6 +284,37 @@ static void camera_without_the_block_inquiry_falls_back_once(void **state)
     zcfw_visca_port_close(&p);
 }
 
+static void camera_ignoring_the_block_inquiry_falls_back_when_zoom_answers(void **state)
+{
+    sim *s = *state;
+    zcfw_visca_port p;
+    zcfw_visca_lens l;
+    open_port(s, &p);
+    p.timeout_ms = 40;
+    pthread_mutex_lock(&s->lock);
+    s->ignore_block = 1;
+    pthread_mutex_unlock(&s->lock);
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
+    assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE);
+    assert_int_equal(p.block, -1);
+    assert_int_equal(count(p.notice, "did not answer the lens block inquiry"), 1);
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
+    assert_int_equal(p.fallbacks, 1);
+    /* a camera that answers nothing is not "without the block": a timeout, no fallback */
+    zcfw_visca_port_close(&p);
+    open_port(s, &p);
+    p.timeout_ms = 30;
+    sim_set(s, SIM_STALL, 0);
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_ERR_TIMEOUT);
+    assert_int_equal(p.block, 0);
+    assert_int_equal(p.fallbacks, 0);
+    zcfw_visca_port_close(&p);
+    sim_set(s, SIM_ANSWER, 0);
+    pthread_mutex_lock(&s->lock);
+    s->ignore_block = 0;
+    pthread_mutex_unlock(&s->lock);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -298,6 +329,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(late_replies_are_never_taken_for_another_inquiry, sim_setup, sim_teardown),
         cmocka_unit_test_setup_teardown(intermittently_late_camera_is_read_and_never_wrong, sim_setup, sim_teardown),
         cmocka_unit_test_setup_teardown(camera_without_the_block_inquiry_falls_back_once, sim_setup, sim_teardown),
+        cmocka_unit_test_setup_teardown(camera_ignoring_the_block_inquiry_falls_back_when_zoom_answers, sim_setup, sim_teardown),
     };
     return cmocka_run_group_tests_name("firmware_tools/serial_pty", tests, NULL, NULL);
 }

@@ -97,7 +97,8 @@ typedef struct sim {
     uint16_t zoom, focus, iris;
     int inquiries;
     int late_every, late_ms;  /* every late_every-th reply late_ms late (0: none) */
-    int no_block, no_version; /* camera without these inquiries */
+    int no_block, no_version; /* camera without these inquiries (syntax error) */
+    int ignore_block;         /* camera that does not answer the lens block inquiry at all */
     int replies;              /* replies built */
 } sim;
 
@@ -196,6 +197,8 @@ static void *sim_main(void *arg)
                 sim_new_line(s);
                 s->mode = SIM_ANSWER;
             }
+            pthread_mutex_unlock(&s->lock);
+        } else if (s->ignore_block && n == 6 && pkt[2] == 0x7E) {
             pthread_mutex_unlock(&s->lock);
         } else if (mode != SIM_STALL && mode != SIM_STALL_ONCE) {
             uint8_t out[64];
