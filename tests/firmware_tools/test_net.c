@@ -90,6 +90,10 @@ static void udp_camera_dropping_every_4th_datagram_is_read_continuously(void **s
         assert_int_equal(ok, 25);
     }
     pthread_mutex_lock(&s->lock);
+    print_message("lossy UDP camera: 50 of 50 readings right, 0 wrong; %d datagrams lost, "
+                  "%u retransmissions, %d 'already performed' errors, %u late + %u stale "
+                  "replies dropped\n", s->dropped, p.retransmits, s->seq_errors, p.link.late,
+                  p.link.stale);
     assert_true(s->dropped >= 10);
     assert_true(s->seq_errors >= 1); /* a lost reply: retransmitted, "already performed" */
     pthread_mutex_unlock(&s->lock);

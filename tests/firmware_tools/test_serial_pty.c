@@ -11,7 +11,7 @@
 static void open_port(sim *s, zcfw_visca_port *p)
 {
     assert_int_equal(zcfw_visca_port_open(p, s->link, 9600, 1), ZCFW_OK);
-    p->timeout_ms = 150;
+    p->timeout_ms = 80; /* a pty answers in microseconds; 80 ms leaves room for a loaded machine */
 }
 
 static void answers_every_inquiry(void **state)
@@ -233,6 +233,9 @@ static void intermittently_late_camera_is_read_and_never_wrong(void **state)
         s->replies = 0;
         pthread_mutex_unlock(&s->lock);
         assert_int_equal(read_many(&p, 0, 12, &ok), 0);
+        print_message("every 3rd reply late (%s): %d of 12 readings, 0 wrong, %u late replies "
+                      "dropped, %u timeouts\n", no_version ? "quiet line" : "barrier", ok,
+                      p.late, p.timeouts);
         if (ok < 3)
             print_error("no_version %d: %d of 12 right, late %u timeouts %u\n", no_version, ok,
                         p.late, p.timeouts);
