@@ -65,12 +65,6 @@ static const char *t_err(const zcfw_visca_port *p)
     return p->kind == ZCFW_PORT_SERIAL ? p->serial.err : p->net.err;
 }
 
-static int t_flush(zcfw_visca_port *p)
-{
-    return p->kind == ZCFW_PORT_SERIAL ? zcfw_serial_flush_input(&p->serial)
-                                       : zcfw_net_flush_input(&p->net);
-}
-
 static int t_write(zcfw_visca_port *p, const uint8_t *b, size_t n)
 {
     return p->kind == ZCFW_PORT_SERIAL ? zcfw_serial_write(&p->serial, b, n, p->timeout_ms)
@@ -243,6 +237,56 @@ static int settle(zcfw_visca_port *p)
 }
 
 /*
+ * Stream: feed got bytes of in through the receiver and the link, all of them: after the
+ * inquiry's answer (or READY) the rest is still counted (barrier replies) and noted (late
+ * replies), never taken. Returns 1 (answered, *rc set), 2 (request again) or 0.
+ */
+static int feed(zcfw_visca_port *p, const uint8_t *in, size_t got, zcfw_visca_inq which,
+                int64_t now, zcfw_visca_lens *out, int *rc)
+{
+    int result = 0;
+    zcfw_visca_lens spare;
+    while (got > 0) {
+        zcfw_visca_reply r;
+        size_t used;
+        int ev, done;
+        int complete = zcfw_visca_rx_feed(&p->rx, in, got, &used, &r);
+        in += used;
+        got -= used;
+        if (complete != 1)
+            continue;
+        ev = zcfw_visca_link_reply(&p->link, &r, result ? &spare : out);
+        if (result != 0) {
+            if (ev == ZCFW_LINK_LATE || ev == ZCFW_LINK_LATE_READY)
+                note_late(p, now);
+            continue;
+        }
+        done = on_event(p, ev, which, now, rc);
+        if (done != 0)
+            result = done;
+    }
+    return result;
+}
+
+/* Stream: read what is buffered, without waiting, through feed() (state idle). */
+static int drain(zcfw_visca_port *p)
+{
+    uint8_t in[256];
+    size_t got;
+    for (;;) {
+        int rc = t_read(p, in, sizeof in, 0, &got), ignored;
+        zcfw_visca_lens spare;
+        if (rc == ZCFW_ERR_TIMEOUT)
+            break;
+        if (rc != ZCFW_OK)
+            return rc;
+        (void)feed(p, in, got, ZCFW_VISCA_INQ_ZOOM, zcfw_monotonic_ms(), &spare, &ignored);
+    }
+    zcfw_visca_rx_init(&p->rx);
+    return ZCFW_OK;
+}
+
+/*
  * Send what the link asks for (barrier/RESET first when unsynchronised, then the
  * inquiry) and wait for the inquiry's answer: one attempt, each message within
  * timeout_ms. Returns ZCFW_OK, ZCFW_ERR_VISCA, ZCFW_ERR_TIMEOUT (*what = the message that
@@ -262,16 +306,14 @@ next_request:
         zcfw_visca_link_timeout(&p->link);
         return ZCFW_ERR_TIMEOUT;
     }
+    /* stream: what is buffered goes through the link before anything is sent (barrier
+     * replies are counted, late replies noted; nothing of it can answer what we send next),
+     * then a partial packet is dropped */
+    if (is_stream(p) && (rc = drain(p)) != ZCFW_OK)
+        return rc;
     if ((rc = zcfw_visca_link_request(&p->link, which, msg, sizeof msg, &mlen, &sent)) != ZCFW_OK)
         return rc;
     *what = sent;
-    /* synchronised stream: nothing of ours is on the way, so whatever is buffered is not an
-     * answer to anything we will ask */
-    if (is_stream(p) && sent == ZCFW_LINK_SENT_INQUIRY) {
-        if ((rc = t_flush(p)) != ZCFW_OK)
-            return rc;
-        zcfw_visca_rx_init(&p->rx);
-    }
     if (mlen > 0 && (rc = t_write(p, msg, mlen)) != ZCFW_OK)
         return rc;
     {
@@ -310,25 +352,11 @@ next_request:
                 continue;
             }
             {
-                const uint8_t *at = in;
-                while (got > 0) {
-                    zcfw_visca_reply r;
-                    size_t used;
-                    int ev, done;
-                    int complete = zcfw_visca_rx_feed(&p->rx, at, got, &used, &r);
-                    at += used;
-                    got -= used;
-                    if (complete != 1)
-                        continue;
-                    ev = zcfw_visca_link_reply(&p->link, &r, out);
-                    if ((done = on_event(p, ev, which, now, &rc)) == 1)
-                        return rc;
-                    if (done == 2) {
-                        /* bytes after the barrier's reply: barrier replies or noise, never
-                         * an answer to the inquiry not yet sent (the flush drops them) */
-                        goto next_request;
-                    }
-                }
+                int done = feed(p, in, got, which, now, out, &rc);
+                if (done == 1)
+                    return rc;
+                if (done == 2)
+                    goto next_request;
                 if (p->link.state == ZCFW_LINK_WAIT_QUIET)
                     deadline = now + quiet_ms(p); /* quiet: silence since the last reply */
             }

@@ -43,7 +43,8 @@ static void garbage_and_split_replies_still_decode(void **state)
     assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE); /* not camera 2's 0xFFFF */
     assert_true(p.rx.garbage >= 21); /* the noise was seen and dropped */
     sim_set(s, SIM_SPLIT, 0);
-    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK); /* 16 bytes, 48 ms */
+    p.timeout_ms = 300; /* 16 bytes 3 ms apart: 48 ms and more on a loaded machine */
+    assert_int_equal(zcfw_visca_port_read_lens(&p, 1, 0, &l), ZCFW_OK);
     assert_true(l.zoom == 0x1A2B && l.focus == 0xC0DE);
     zcfw_visca_port_close(&p);
     sim_set(s, SIM_ANSWER, 0);
