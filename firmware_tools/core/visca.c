@@ -5,12 +5,12 @@ int zcfw_visca_inquiry(unsigned address, zcfw_visca_inq which, uint8_t *out, siz
                        size_t *len)
 {
     /* Bytes between the header and the terminator, per inquiry. */
-    static const uint8_t body[5][4] = {
+    static const uint8_t body[6][4] = {
         {0x09, 0x04, 0x47, 0}, {0x09, 0x04, 0x48, 0}, {0x09, 0x04, 0x4B, 0},
-        {0x09, 0x7E, 0x7E, 0x00}, {0x09, 0x00, 0x02, 0}};
-    static const uint8_t body_len[5] = {3, 3, 3, 4, 3};
+        {0x09, 0x7E, 0x7E, 0x00}, {0x09, 0x00, 0x02, 0}, {0x09, 0x04, 0x00, 0}};
+    static const uint8_t body_len[6] = {3, 3, 3, 4, 3, 3};
     size_t n, i;
-    if (out == 0 || len == 0 || address < 1 || address > 7 || (unsigned)which > 4)
+    if (out == 0 || len == 0 || address < 1 || address > 7 || (unsigned)which > 5)
         return ZCFW_ERR_INVAL;
     n = (size_t)body_len[which] + 2;
     if (cap < n)
@@ -110,7 +110,7 @@ int zcfw_visca_position(const zcfw_visca_reply *reply, zcfw_visca_inq which,
 {
     zcfw_visca_lens lens = {0};
     int32_t a, b;
-    if (reply == 0 || out == 0 || (unsigned)which > 4)
+    if (reply == 0 || out == 0 || (unsigned)which > 5)
         return ZCFW_ERR_INVAL;
     if (reply->kind == ZCFW_VISCA_ERROR)
         return ZCFW_ERR_VISCA;
@@ -146,7 +146,7 @@ int zcfw_visca_position(const zcfw_visca_reply *reply, zcfw_visca_inq which,
         lens.focus = (uint16_t)b;
         lens.has_zoom = lens.has_focus = 1;
         break;
-    default: /* the version inquiry: no position */
+    default: /* the version and power inquiries: no position */
         return ZCFW_ERR_NOTPOS;
     }
     *out = lens;

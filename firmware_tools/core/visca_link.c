@@ -10,6 +10,7 @@ int zcfw_visca_link_init(zcfw_visca_link *l, unsigned address, int framing, uint
     z.address = (uint8_t)address;
     z.framing = (uint8_t)framing;
     z.synced = framing == ZCFW_LINK_STREAM;
+    z.barrier_inq = ZCFW_VISCA_INQ_VERSION;
     z.seq = first_seq - 1u; /* request() increments before use */
     z.first_seq = first_seq;
     *l = z;
@@ -24,6 +25,7 @@ void zcfw_visca_link_reconnected(zcfw_visca_link *l)
     l->synced = l->framing == ZCFW_LINK_STREAM;
     l->barriers_seen = l->barriers_sent; /* a fresh line: nothing of ours is on the way */
     l->no_version = 0;
+    l->barrier_inq = ZCFW_VISCA_INQ_VERSION; /* perhaps another camera */
 }
 
 int zcfw_visca_link_request(zcfw_visca_link *l, zcfw_visca_inq which, uint8_t *out,
@@ -48,7 +50,7 @@ int zcfw_visca_link_request(zcfw_visca_link *l, zcfw_visca_inq which, uint8_t *o
         rc = zcfw_visca_inquiry(l->address, which, pkt, sizeof pkt, &n);
         what = ZCFW_LINK_SENT_INQUIRY;
     } else if (l->framing == ZCFW_LINK_STREAM) {
-        rc = zcfw_visca_inquiry(l->address, ZCFW_VISCA_INQ_VERSION, pkt, sizeof pkt, &n);
+        rc = zcfw_visca_inquiry(l->address, (zcfw_visca_inq)l->barrier_inq, pkt, sizeof pkt, &n);
         what = ZCFW_LINK_SENT_BARRIER;
     } else {
         pkt[0] = 0x01; /* RESET */
@@ -148,10 +150,15 @@ int zcfw_visca_link_reply(zcfw_visca_link *l, const zcfw_visca_reply *r, zcfw_vi
             l->late++;
             return ZCFW_LINK_LATE;
         }
-        /* the barrier refused (or the late inquiry's error): from now on the quiet line;
-         * this barrier counts as answered */
-        l->no_version = 1;
+        /* the barrier refused (or the late inquiry's error): this barrier counts as
+         * answered; the next barrier is CAM_PowerInq, and after that the quiet line */
         l->barriers_seen = l->barriers_sent;
+        if (l->barrier_inq == ZCFW_VISCA_INQ_VERSION) {
+            l->barrier_inq = ZCFW_VISCA_INQ_POWER;
+            l->state = ZCFW_LINK_IDLE;
+            return ZCFW_LINK_REQUEST_AGAIN;
+        }
+        l->no_version = 1;
         l->state = ZCFW_LINK_WAIT_QUIET;
         return ZCFW_LINK_NONE;
     case ZCFW_LINK_WAIT_QUIET:

@@ -18,6 +18,7 @@
  *   CAM_VersionInq   8a 09 00 02 FF      -> z0 50 gg gg hh hh jj jj kk FF  vendor, model, ROM,
  *                                           sockets (no position: the reply-matching barrier,
  *                                           zcfw/visca_link.h)
+ *   CAM_PowerInq     8a 09 04 00 FF      -> z0 50 0p FF   p 2 on, 3 off (the second barrier)
  * An error reply is never decoded as a position: only a z0 50 completion whose data has
  * exactly the length and zero high nibbles of the inquiry asked gives a position.
  */
@@ -40,7 +41,8 @@ typedef enum zcfw_visca_inq {
     ZCFW_VISCA_INQ_FOCUS = 1,  /* CAM_FocusPosInq */
     ZCFW_VISCA_INQ_IRIS = 2,   /* CAM_IrisPosInq */
     ZCFW_VISCA_INQ_LENS_BLOCK = 3, /* lens control block inquiry: zoom and focus at once */
-    ZCFW_VISCA_INQ_VERSION = 4 /* CAM_VersionInq: carries no position */
+    ZCFW_VISCA_INQ_VERSION = 4, /* CAM_VersionInq: carries no position */
+    ZCFW_VISCA_INQ_POWER = 5   /* CAM_PowerInq: carries no position */
 } zcfw_visca_inq;
 
 

@@ -18,13 +18,14 @@
  * it, so it has been answered. Position-shaped replies meanwhile are late answers,
  * dropped and counted in `late`. An error reply to a position inquiry while a barrier may
  * still be unanswered is reported, and desynchronises (it may have been the barrier's).
- * A camera that refuses CAM_VersionInq (an error reply to the barrier) is resynchronised
- * without barriers from then on: state ZCFW_LINK_WAIT_QUIET, nothing sent, ends at the
- * first late reply (the only message outstanding was the timed-out inquiry) or when the
- * line stayed quiet for the caller's quiet period (zcfw_visca_link_timeout); the caller
- * restarts that period at every reply. That last case (the camera lost the inquiry or
- * its reply) is the one the link cannot prove: the caller makes the quiet period several
- * timeouts and longer than any late reply seen.
+ * A camera that refuses CAM_VersionInq (an error reply to the barrier) gets CAM_PowerInq
+ * as its barrier instead (reply: 1 data byte, no position's shape either). Only a camera
+ * that refuses both is resynchronised without barriers: state ZCFW_LINK_WAIT_QUIET,
+ * nothing sent, ends at the first late reply (the only message outstanding was the
+ * timed-out inquiry) or when the line stayed quiet for the caller's quiet period
+ * (zcfw_visca_link_timeout); the caller restarts that period at every reply. That last
+ * case (the camera lost the inquiry or its reply) is the one the link cannot prove: the
+ * caller makes the quiet period several timeouts and longer than any late reply seen.
  *
  * IP framing (VISCA over IP, zcfw/visca_ip.h): every message has its own sequence
  * number, never reused within the link's life (RESET only re-arms the camera's
@@ -77,7 +78,8 @@ typedef enum zcfw_link_event {
     ZCFW_LINK_STALE = 5,        /* IP: a sequence number never sent, or a malformed message */
     ZCFW_LINK_DUPLICATE = 6,    /* IP: a second answer to the last answered message */
     ZCFW_LINK_REQUEST_AGAIN = 7, /* IP: the camera's sequence/message error for the
-                                   outstanding message: request again (new number, or RESET) */
+                                   outstanding message: request again (new number, or RESET);
+                                   stream: the barrier was refused, request the next one */
     ZCFW_LINK_LATE_READY = 8    /* stream, ZCFW_LINK_WAIT_QUIET: the timed-out inquiry's late
                                    answer, dropped; the link is ready again */
 } zcfw_link_event;
@@ -91,8 +93,9 @@ typedef struct zcfw_visca_link {
     uint8_t error;     /* camera error code of the last ZCFW_LINK_CAMERA_ERROR */
     uint8_t answered_valid; /* IP: answered_seq holds a number */
     uint8_t sent_any;  /* IP: a message was numbered */
-    uint8_t no_version; /* stream: the camera refused CAM_VersionInq (quiet-line resync) */
-    uint8_t pad[3];
+    uint8_t barrier_inq; /* stream: zcfw_visca_inq of the barrier (version, then power) */
+    uint8_t no_version; /* stream: the camera refused both barriers (quiet-line resync) */
+    uint8_t pad[2];
     uint32_t barriers_sent, barriers_seen; /* stream: barrier messages sent, replies seen */
     uint32_t mark;         /* stream: barriers_sent when the timed-out inquiry was sent */
     uint32_t seq;          /* IP: number of the outstanding (or last sent) message */

@@ -218,11 +218,12 @@ static void late_replies_are_never_taken_for_another_inquiry(void **state)
 }
 
 /* Every third reply late by 1.5 timeouts: readings go on between, never a wrong one;
- * also for a camera without CAM_VersionInq (the quiet-line barrier). */
+ * also for a camera without CAM_VersionInq (CAM_PowerInq as the barrier) and one without
+ * either (the quiet line). */
 static void intermittently_late_camera_is_read_and_never_wrong(void **state)
 {
     sim *s = *state;
-    for (int no_version = 0; no_version <= 1; no_version++) {
+    for (int no_version = 0; no_version <= 2; no_version++) {
         zcfw_visca_port p;
         int ok;
         open_port(s, &p);
@@ -235,7 +236,7 @@ static void intermittently_late_camera_is_read_and_never_wrong(void **state)
         pthread_mutex_unlock(&s->lock);
         assert_int_equal(read_many(&p, 0, 12, &ok), 0);
         print_message("every 3rd reply late (%s): %d of 12 readings, 0 wrong, %u late replies "
-                      "dropped, %u timeouts\n", no_version ? "quiet line" : "barrier", ok,
+                      "dropped, %u timeouts\n", no_version == 0 ? "version barrier" : no_version == 1 ? "power barrier" : "quiet line", ok,
                       p.late, p.timeouts);
         if (ok < 3)
             print_error("no_version %d: %d of 12 right, late %u timeouts %u\n", no_version, ok,

@@ -70,12 +70,12 @@ static int req(zcfw_visca_link *l, zcfw_visca_inq which)
 {
     uint8_t b[32];
     size_t n;
-    int sent;
+    int sent, barrier = l->barrier_inq;
     assert_int_equal(zcfw_visca_link_request(l, which, b, sizeof b, &n, &sent), ZCFW_OK);
-    if (sent == ZCFW_LINK_SENT_BARRIER) {
-        static const uint8_t v[] = {0x81, 0x09, 0x00, 0x02, 0xFF};
+    if (sent == ZCFW_LINK_SENT_BARRIER) { /* CAM_VersionInq, or CAM_PowerInq after it */
+        static const uint8_t v[] = {0x81, 0x09, 0x00, 0x02, 0xFF}, pw[] = {0x81, 0x09, 0x04, 0x00, 0xFF};
         assert_int_equal(n, 5);
-        assert_memory_equal(b, v, 5);
+        assert_memory_equal(b, barrier == ZCFW_VISCA_INQ_VERSION ? v : pw, 5);
     }
     return sent;
 }
@@ -174,6 +174,29 @@ static void stream_errors_and_foreign_replies(void **s)
     assert_int_equal(zcfw_visca_link_init(&l, 1, 7, 0), ZCFW_ERR_INVAL);
 }
 
+/* A camera without CAM_VersionInq: CAM_PowerInq (reply z0 50 02 FF) is as good a barrier. */
+static void stream_power_inquiry_is_the_second_barrier(void **s)
+{
+    (void)s;
+    zcfw_visca_link l;
+    zcfw_visca_lens x;
+    zcfw_visca_reply on;
+    static const uint8_t pon[4] = {0x90, 0x50, 0x02, 0xFF};
+    assert_int_equal(zcfw_visca_parse(pon, 4, &on), ZCFW_OK);
+    zcfw_visca_link_init(&l, 1, ZCFW_LINK_STREAM, 0);
+    req(&l, ZCFW_VISCA_INQ_ZOOM);
+    zcfw_visca_link_timeout(&l);
+    req(&l, ZCFW_VISCA_INQ_FOCUS);
+    assert_int_equal(rep(&l, error(0x02), &x), ZCFW_LINK_REQUEST_AGAIN);
+    assert_int_equal(req(&l, ZCFW_VISCA_INQ_FOCUS), ZCFW_LINK_SENT_BARRIER);
+    assert_int_equal(rep(&l, pos4(4660), &x), ZCFW_LINK_LATE);
+    assert_int_equal(rep(&l, on, &x), ZCFW_LINK_READY);
+    req(&l, ZCFW_VISCA_INQ_FOCUS);
+    assert_int_equal(rep(&l, pos4(1383), &x), ZCFW_LINK_POSITION);
+    assert_int_equal(x.focus, 1383);
+    assert_int_equal(l.no_version, 0);
+}
+
 static void stream_camera_without_version_inquiry_uses_the_quiet_line(void **s)
 {
     (void)s;
@@ -185,8 +208,15 @@ static void stream_camera_without_version_inquiry_uses_the_quiet_line(void **s)
     zcfw_visca_link_init(&l, 1, ZCFW_LINK_STREAM, 0);
     req(&l, ZCFW_VISCA_INQ_ZOOM);
     zcfw_visca_link_timeout(&l);
-    req(&l, ZCFW_VISCA_INQ_ZOOM); /* barrier */
-    assert_int_equal(rep(&l, error(0x02), &x), ZCFW_LINK_NONE); /* refused */
+    req(&l, ZCFW_VISCA_INQ_ZOOM); /* barrier: CAM_VersionInq */
+    assert_int_equal(rep(&l, error(0x02), &x), ZCFW_LINK_REQUEST_AGAIN); /* refused */
+    {
+        static const uint8_t power[] = {0x81, 0x09, 0x04, 0x00, 0xFF};
+        assert_int_equal(zcfw_visca_link_request(&l, ZCFW_VISCA_INQ_ZOOM, b, sizeof b, &n, &sent), ZCFW_OK);
+        assert_int_equal(sent, ZCFW_LINK_SENT_BARRIER);
+        assert_memory_equal(b, power, 5); /* the second barrier: CAM_PowerInq */
+    }
+    assert_int_equal(rep(&l, error(0x02), &x), ZCFW_LINK_NONE); /* refused too */
     assert_int_equal(l.state, ZCFW_LINK_WAIT_QUIET);
     assert_int_equal(zcfw_visca_link_timeout(&l), 1); /* quiet: ready */
     req(&l, ZCFW_VISCA_INQ_ZOOM);
@@ -274,6 +304,7 @@ int main(void)
         cmocka_unit_test(stream_late_replies_are_never_the_next_answer),
         cmocka_unit_test(stream_old_barrier_reply_does_not_resynchronise),
         cmocka_unit_test(stream_errors_and_foreign_replies),
+        cmocka_unit_test(stream_power_inquiry_is_the_second_barrier),
         cmocka_unit_test(stream_camera_without_version_inquiry_uses_the_quiet_line),
         cmocka_unit_test(ip_replies_count_only_with_the_outstanding_number),
     };

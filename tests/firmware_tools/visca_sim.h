@@ -8,7 +8,8 @@
  * `focus`, `iris`, in the behaviour `mode` selects (sim_answer() builds the replies, also
  * for the network cameras of visca_net_sim.h). Every `late_every`-th reply (0: none) is
  * sent `late_ms` after its inquiry; `no_block` makes it a camera without the lens block
- * inquiry (syntax error), `no_version` one without CAM_VersionInq. The line is reached through a symlink
+ * inquiry (syntax error), `no_version` 1 one without CAM_VersionInq, 2 without
+ * CAM_PowerInq either. The line is reached through a symlink
  * (s->link) so that a hang-up can be followed by a new pty at the same path, as a USB
  * serial adapter that re-enumerates.
  */
@@ -46,6 +47,8 @@ enum sim_mode {
 static size_t sim_answer(uint16_t zoom, uint16_t focus, uint16_t iris, int no_block,
                          int no_version, const uint8_t *pkt, size_t n, uint8_t *out)
 {
+    /* no_version 2: a camera without CAM_PowerInq either */
+    int power = n == 5 && pkt[1] == 0x09 && pkt[2] == 0x04 && pkt[3] == 0x00;
     size_t k = 0;
     uint8_t z = (uint8_t)(((pkt[0] & 7u) + 8u) << 4); /* reply header: address + 8 */
     int block = n == 6 && pkt[1] == 0x09 && pkt[2] == 0x7E && pkt[3] == 0x7E;
@@ -53,14 +56,17 @@ static size_t sim_answer(uint16_t zoom, uint16_t focus, uint16_t iris, int no_bl
     int pos = n == 5 && pkt[1] == 0x09 && pkt[2] == 0x04 &&
               (pkt[3] == 0x47 || pkt[3] == 0x48 || pkt[3] == 0x4B);
     out[k++] = z;
-    if ((block && no_block) || (version && no_version) || (!block && !version && !pos)) {
+    if ((block && no_block) || (version && no_version) || (power && no_version > 1) ||
+        (!block && !version && !pos && !power)) {
         out[k++] = 0x60;
         out[k++] = 0x02;
         out[k++] = 0xFF;
         return k;
     }
     out[k++] = 0x50;
-    if (block) {
+    if (power) {
+        out[k++] = 0x02; /* on */
+    } else if (block) {
         for (int sh = 12; sh >= 0; sh -= 4)
             out[k++] = (uint8_t)((zoom >> sh) & 0xF);
         out[k++] = 0;
