@@ -150,15 +150,20 @@ int zcfw_visca_link_reply(zcfw_visca_link *l, const zcfw_visca_reply *r, zcfw_vi
             l->late++;
             return ZCFW_LINK_LATE;
         }
-        /* the barrier refused (or the late inquiry's error): this barrier counts as
-         * answered; the next barrier is CAM_PowerInq, and after that the quiet line */
-        l->barriers_seen = l->barriers_sent;
+        /* a barrier refused, the oldest one unanswered (in order): one more answered */
+        l->barriers_seen++;
         if (l->barrier_inq == ZCFW_VISCA_INQ_VERSION) {
+            /* CAM_VersionInq refused: CAM_PowerInq from the next barrier on */
             l->barrier_inq = ZCFW_VISCA_INQ_POWER;
+            l->power_from = l->barriers_sent;
             l->state = ZCFW_LINK_IDLE;
             return ZCFW_LINK_REQUEST_AGAIN;
         }
+        if (l->barriers_seen <= l->power_from)
+            return ZCFW_LINK_NONE; /* an earlier CAM_VersionInq's refusal: keep waiting */
+        /* CAM_PowerInq refused too: the quiet line from now on */
         l->no_version = 1;
+        l->barriers_seen = l->barriers_sent;
         l->state = ZCFW_LINK_WAIT_QUIET;
         return ZCFW_LINK_NONE;
     case ZCFW_LINK_WAIT_QUIET:

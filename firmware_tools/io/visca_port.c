@@ -171,14 +171,15 @@ static void note_late(zcfw_visca_port *p, int64_t now)
 }
 
 /*
- * The quiet period that resynchronises a camera without CAM_VersionInq: four timeouts, and
- * twice the latest late reply seen (a reply later than that would be misread; see
- * zcfw/visca_link.h).
+ * The quiet period that resynchronises a camera without CAM_VersionInq and CAM_PowerInq:
+ * four timeouts, and twice the latest late reply seen up to 25 timeouts (a reply later
+ * than that would be misread; see zcfw/visca_link.h).
  */
 static int64_t quiet_ms(const zcfw_visca_port *p)
 {
-    int64_t q = 4 * (int64_t)p->timeout_ms;
-    return 2 * p->late_max_ms > q ? 2 * p->late_max_ms : q;
+    int64_t q = 4 * (int64_t)p->timeout_ms, cap = 25 * (int64_t)p->timeout_ms;
+    int64_t late2 = 2 * p->late_max_ms < cap ? 2 * p->late_max_ms : cap;
+    return late2 > q ? late2 : q;
 }
 
 /* Handle one link event; 1 = done with *rc set, 0 = keep waiting, 2 = request again. */

@@ -97,6 +97,7 @@ typedef struct zcfw_visca_link {
     uint8_t no_version; /* stream: the camera refused both barriers (quiet-line resync) */
     uint8_t pad[2];
     uint32_t barriers_sent, barriers_seen; /* stream: barrier messages sent, replies seen */
+    uint32_t power_from;   /* stream: barriers after this count are CAM_PowerInq */
     uint32_t mark;         /* stream: barriers_sent when the timed-out inquiry was sent */
     uint32_t seq;          /* IP: number of the outstanding (or last sent) message */
     uint32_t first_seq;    /* IP: first number sent (late vs stale) */
