@@ -181,8 +181,22 @@ int zcfw_visca_link_reply(zcfw_visca_link *l, const zcfw_visca_reply *r, zcfw_vi
             l->late++;
             return ZCFW_LINK_LATE;
         }
+        /* synchronised and idle, only barriers can be on the way: an error is a refusal */
+        if (l->synced && r->kind == ZCFW_VISCA_ERROR && l->barriers_sent != l->barriers_seen)
+            l->barriers_seen++;
         return ZCFW_LINK_NONE;
     }
+}
+
+void zcfw_visca_link_barriers_lost(zcfw_visca_link *l, uint32_t n)
+{
+    if (l == 0 || l->framing != ZCFW_LINK_STREAM)
+        return;
+    if (n > l->barriers_sent - l->barriers_seen)
+        n = l->barriers_sent - l->barriers_seen;
+    l->barriers_seen += n;
+    if (!l->synced && l->barriers_seen > l->mark && l->state == ZCFW_LINK_IDLE)
+        l->synced = 1;
 }
 
 /* IP: classify a reply whose number is not the outstanding message's. */

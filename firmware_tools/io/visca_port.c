@@ -269,6 +269,28 @@ static int feed(zcfw_visca_port *p, const uint8_t *in, size_t got, zcfw_visca_in
     return result;
 }
 
+/*
+ * Stream: barriers unanswered for 10 s and 50 timeouts are lost (the camera never got
+ * them); so are those older than the last 32 sent.
+ */
+static void expire_barriers(zcfw_visca_port *p)
+{
+    int64_t age = 50 * (int64_t)p->timeout_ms, now = zcfw_monotonic_ms();
+    uint32_t n = 0;
+    if (age < 10000)
+        age = 10000;
+    while (p->link.barriers_sent - p->link.barriers_seen > n) {
+        uint32_t k = p->link.barriers_seen + n; /* the oldest unanswered, numbered from 0 */
+        if (p->link.barriers_sent - k <= 32u && now - p->barrier_ms[k % 32u] < age)
+            break;
+        n++;
+    }
+    if (n > 0) {
+        p->barriers_lost += n;
+        zcfw_visca_link_barriers_lost(&p->link, n);
+    }
+}
+
 /* Stream: read what is buffered, without waiting, through feed() (state idle). */
 static int drain(zcfw_visca_port *p)
 {
@@ -312,9 +334,13 @@ next_request:
      * then a partial packet is dropped */
     if (is_stream(p) && (rc = drain(p)) != ZCFW_OK)
         return rc;
+    if (is_stream(p))
+        expire_barriers(p);
     if ((rc = zcfw_visca_link_request(&p->link, which, msg, sizeof msg, &mlen, &sent)) != ZCFW_OK)
         return rc;
     *what = sent;
+    if (sent == ZCFW_LINK_SENT_BARRIER)
+        p->barrier_ms[(p->link.barriers_sent - 1u) % 32u] = zcfw_monotonic_ms();
     if (mlen > 0 && (rc = t_write(p, msg, mlen)) != ZCFW_OK)
         return rc;
     {

@@ -144,6 +144,13 @@ int zcfw_visca_link_datagram(zcfw_visca_link *l, const uint8_t *d, size_t n,
                              zcfw_visca_lens *out);
 
 /*
+ * Stream: the caller declares the oldest `n` unanswered barriers lost (sent so long ago
+ * that no camera would still answer them: the port uses 10 s and 50 timeouts), so that
+ * barriers a camera never received do not delay every later resynchronisation.
+ */
+void zcfw_visca_link_barriers_lost(zcfw_visca_link *l, uint32_t n);
+
+/*
  * The outstanding message's timeout passed without its answer (ZCFW_LINK_WAIT_QUIET: the
  * quiet period passed without a reply). Returns 1 when this made the link ready (a quiet
  * line: request the inquiry), else 0 (the inquiry, barrier or RESET failed; the link is

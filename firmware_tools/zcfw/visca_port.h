@@ -57,6 +57,8 @@ typedef struct zcfw_visca_port {
     uint8_t late_reported;  /* the first late reply was noticed */
     uint8_t settle;         /* stream: settle the line before the next inquiry */
     uint32_t settled_bytes; /* bytes dropped while settling */
+    int64_t barrier_ms[32]; /* send times of the last 32 barriers, by number mod 32 */
+    uint32_t barriers_lost; /* barriers declared lost (unanswered for 10 s / 50 timeouts) */
     uint32_t timeouts, hangups, reconnects, retransmits, fallbacks; /* event counters */
     uint32_t late;          /* late replies dropped (also link.late) */
     int64_t pending_sent_ms; /* when the last timed-out inquiry was sent (late latency) */
