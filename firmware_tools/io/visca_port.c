@@ -415,7 +415,7 @@ int zcfw_visca_port_inquire(zcfw_visca_port *p, zcfw_visca_inq which, zcfw_visca
                      "%s: no reply from camera %u to the %s%s within %d ms (%d attempts)",
                      zcfw_visca_port_name(p), p->address,
                      what == ZCFW_LINK_SENT_INQUIRY ? inq_names[which]
-                     : what == ZCFW_LINK_SENT_BARRIER ? "version inquiry that resynchronises the line"
+                     : what == ZCFW_LINK_SENT_BARRIER ? "inquiry that resynchronises the line (CAM_VersionInq/CAM_PowerInq)"
                      : what == ZCFW_LINK_SENT_NOTHING ? "timed-out inquiry, nor a quiet line,"
                                                       : "sequence number RESET",
                      what == ZCFW_LINK_SENT_INQUIRY ? " inquiry" : "", p->timeout_ms, tries);
