@@ -6,6 +6,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "detect/detect.h"
+#include "detect/overlay.h"
 
 namespace {
 
@@ -17,8 +18,9 @@ const char *const kHelp =
     "y = (H-1) - row). Line targets (cube, grid) are fitted with Peuchot's cross model over a\n"
     "(2N+1)^2 window (--window N, default 15: 31 x 31), chessboard corners with a saddle model,\n"
     "circle centres corrected for perspective; --no-refine keeps the raw detections.\n"
-    "--overlay DIR writes DIR/<image>.overlay.png: identified (green), rejected (red),\n"
-    "missing (yellow). An image without the target is an error (exit 1) unless --keep-going,\n"
+    "--overlay DIR (created when missing) writes DIR/<image>.overlay.png: the identified points\n"
+    "joined in target order, row colours, ids on every n-th row, rejected (red x), missing\n"
+    "(yellow squares), the counts under the image. An image without the target is an error (exit 1) unless --keep-going,\n"
     "which reports it and goes on. $ZC_DETECT_VERBOSE set: every rejected point's reason.\n";
 
 std::string base_name(const std::string &path)
@@ -45,11 +47,8 @@ int run_detect(int argc, char **argv)
         throw zc::UsageError("option --window must be in [4, 100]");
     opt.fit.half_window = static_cast<int>(n);
     std::string overlay = args.str("overlay", "");
-    if (!overlay.empty()) {
-        struct stat st;
-        if (stat(overlay.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
-            throw zc::InputError(overlay + ": overlay directory does not exist");
-    }
+    if (!overlay.empty())
+        zc::make_directories(overlay); // created when missing
     std::vector<zc::Observation> all;
     int failed = 0;
     for (const std::string &path : args.positional()) {
@@ -63,7 +62,7 @@ int run_detect(int argc, char **argv)
                     std::fprintf(stderr, "zoomcal detect: %s: %s\n", path.c_str(), why.c_str());
             all.insert(all.end(), det.points.begin(), det.points.end());
             if (!overlay.empty())
-                zc::write_overlay(overlay + "/" + base_name(path) + ".overlay.png", img, det);
+                zc::write_overlay(overlay + "/" + base_name(path) + ".overlay.png", img, det, &target);
         } catch (const zc::InputError &e) {
             if (!args.flag("keep-going"))
                 throw;

@@ -9,11 +9,15 @@
 #include <cstring>
 #include <fstream>
 #include <opencv2/core.hpp>
+#include <map>
+#include <memory>
 #include <set>
 
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
+#include "io/output_file.h"
+#include "report/gnuplot.h"
 #include "simulate/plot.h"
 #include "simulate/studies.h"
 
@@ -129,13 +133,49 @@ void read_config(const std::string &path, Settings *st)
     list("pose", 6, &st->pose);
 }
 
+// Every file written, for the closing list (only what was really written is named).
+std::vector<std::string> &written()
+{
+    static std::vector<std::string> files;
+    return files;
+}
+
+// CSV outputs are composed in memory (open_memstream) and written atomically by close_csv,
+// so a failed run leaves the previous files as they were.
+struct CsvBuffer {
+    std::string path;
+    char *data = nullptr;
+    size_t size = 0;
+};
+
+std::map<std::FILE *, std::unique_ptr<CsvBuffer>> &csv_buffers()
+{
+    static std::map<std::FILE *, std::unique_ptr<CsvBuffer>> buffers;
+    return buffers;
+}
+
 std::FILE *open_csv(const Settings &st, const std::string &name)
 {
-    std::string path = st.out_dir + "/" + name;
-    std::FILE *f = std::fopen(path.c_str(), "w");
+    auto b = std::make_unique<CsvBuffer>();
+    b->path = st.out_dir + "/" + name;
+    std::FILE *f = ::open_memstream(&b->data, &b->size);
     if (!f)
-        throw InputError(path + ": cannot open for writing (" + std::strerror(errno) + ")");
+        throw InputError(b->path + ": cannot compose the CSV (" + std::strerror(errno) + ")");
+    csv_buffers()[f] = std::move(b);
     return f;
+}
+
+void close_csv(std::FILE *f)
+{
+    std::unique_ptr<CsvBuffer> b = std::move(csv_buffers()[f]);
+    csv_buffers().erase(f);
+    const bool ok = std::fclose(f) == 0;
+    const std::string bytes = ok && b->data ? std::string(b->data, b->size) : std::string();
+    std::free(b->data);
+    if (!ok)
+        throw InputError(b->path + ": cannot compose the CSV");
+    io::write_file_atomic(b->path, bytes);
+    written().push_back(b->path);
 }
 
 void print_estimates(const std::string &title, const std::vector<std::string> &labels, const std::vector<Estimate> &es,
@@ -174,7 +214,7 @@ void report_table2(const Settings &st, std::mt19937_64 &rng)
     std::fprintf(csv, "case,parameter,true,computed,sigma\n");
     print_estimates("Table 2: accuracy of two configurations (3-plane object; I parallel, II rotated)",
                     {"case I", "case II"}, es, csv);
-    std::fclose(csv);
+    close_csv(csv);
     for (int c = 0; c < 2; c++) {
         const char *name = c == 0 ? "case-I" : "case-II";
         std::printf("\nTable %d: correlation between parameters, %s\n%-6s", 3 + c, name, "");
@@ -197,7 +237,7 @@ void report_table2(const Settings &st, std::mt19937_64 &rng)
             std::printf("\n");
             std::fprintf(f, "\n");
         }
-        std::fclose(f);
+        close_csv(f);
     }
 }
 
@@ -211,7 +251,7 @@ void report_offsets(const Settings &st, std::mt19937_64 &rng, const std::string 
     std::FILE *csv = open_csv(st, file);
     std::fprintf(csv, "case,parameter,true,computed,sigma\n");
     print_estimates(title, labels, es, csv);
-    std::fclose(csv);
+    close_csv(csv);
 }
 
 void write_sweep(const Settings &st, const Sweep &sw, const std::string &stem, const std::string &xlabel)
@@ -236,7 +276,7 @@ void write_sweep(const Settings &st, const Sweep &sw, const std::string &stem, c
         std::fprintf(csv, "\n");
         std::printf("\n");
     }
-    std::fclose(csv);
+    close_csv(csv);
     struct Group {
         const char *suffix, *unit;
         int from, to;
@@ -249,8 +289,10 @@ void write_sweep(const Settings &st, const Sweep &sw, const std::string &stem, c
                 s.y.push_back(row[p]);
             series.push_back(s);
         }
-        plot_png(st.out_dir + "/" + stem + "_" + g.suffix + ".png", stem + ": sigma-hat of the " + g.suffix, xlabel,
-                 std::string("sigma-hat (") + g.unit + ")", sw.x, series);
+        const std::string png = st.out_dir + "/" + stem + "_" + g.suffix + ".png";
+        plot_png(png, stem + ": sigma-hat of the " + g.suffix, xlabel, std::string("sigma-hat (") + g.unit + ")", sw.x,
+                 series);
+        written().push_back(png);
     }
 }
 
@@ -273,7 +315,7 @@ bool report_monte_carlo(const Settings &st, std::mt19937_64 &rng)
         std::fprintf(csv, "%s,%.8g,%.8g,%.6f,%.8g\n", names[k].c_str(), mc.predicted[k], mc.spread[k], ratio,
                      mc.bias[k]);
     }
-    std::fclose(csv);
+    close_csv(csv);
     const bool honest = worst <= 0.15;
     std::printf("honest uncertainty: largest |spread/sigma - 1| = %.1f %% (%s 15 %%)\n", 100 * worst,
                 honest ? "within" : "NOT within");
@@ -348,6 +390,8 @@ int run(int argc, char **argv)
     if (::mkdir(st.out_dir.c_str(), 0777) != 0 && errno != EEXIST)
         throw InputError(st.out_dir + ": cannot create the output directory (" + std::strerror(errno) + ")");
 
+    if (wants(st, "sweep-noise") || wants(st, "sweep-images"))
+        report::require_gnuplot("zoomcal simulate (the sweep plots)");
     std::mt19937_64 rng(st.seed);
     bool ok = true;
     if (!st.observations.empty())
@@ -379,7 +423,10 @@ int run(int argc, char **argv)
     }
     if (wants(st, "monte-carlo"))
         ok = report_monte_carlo(st, rng);
-    std::printf("\nCSV and PNG files in %s/\n", st.out_dir.c_str());
+    std::printf("\nwrote %zu files in %s/:", written().size(), st.out_dir.c_str());
+    for (const auto &f : written())
+        std::printf(" %s", f.substr(st.out_dir.size() + 1).c_str());
+    std::printf("\n");
     return ok ? 0 : 1;
 }
 

@@ -86,5 +86,15 @@ for zf in "167 500" "500 250" "833 750" "100 900"; do
     truth=$(fx_of $1 $2)
     awk -v z=$1 -v f=$2 -v g="$got" -v t="$truth" 'BEGIN { printf "   %-6s %-6s %12.2f %12.2f %9.3f%%\n", z, f, g, t, 100 * (g - t) / t }'
 done
+
+echo
+echo "== 8. the report in the browser: the lens (grid, table, principal point) and one setting (zoom 0,"
+echo "   focus 0, its 3 views) calibrated alone with full statistics"
+awk -F, 'NR == 1 || $1 ~ /capture_000[123][.]png$/' "$RUN/obs.csv" > "$RUN/setting.csv"
+q "$Z" calibrate --observations "$RUN/setting.csv" --image-size ${W}x${H} -o "$RUN/result.yaml"
+"$Z" report --result "$RUN/result.yaml" --observations "$RUN/setting.csv" --grid "$RUN/grid.csv" \
+    --table "$RUN/lens.zct" --principal-point "$RUN/pp.yaml" --zoom-observations "$RUN/zoom.csv" \
+    --title "zoomcal demo: a simulated 640 x 480 zoom lens" -o "$RUN/report.html" | sed 's/^/   /'
 echo
 echo "demo: done; every file is in $RUN (captures, observations, GRID.csv, lens.zct, lens.c)"
+echo "demo: the report: $RUN/report.html"

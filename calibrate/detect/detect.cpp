@@ -492,28 +492,4 @@ Detection detect_target(const cv::Mat &image, const Target &t, const std::string
     return det;
 }
 
-void write_overlay(const std::string &path, const cv::Mat &image, const Detection &det)
-{
-    cv::Mat g = detection_grey(image, path), out;
-    cv::cvtColor(g, out, cv::COLOR_GRAY2BGR);
-    const int H = out.rows;
-    auto pix = [H](double x, double y) { return cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround((H - 1) - y))); };
-    for (const Observation &o : det.points) {
-        cv::drawMarker(out, pix(o.x, o.y), cv::Scalar(0, 255, 0), cv::MARKER_CROSS, 9, 1);
-        cv::putText(out, o.point, pix(o.x, o.y) + cv::Point(3, -3), cv::FONT_HERSHEY_PLAIN, 0.6, cv::Scalar(0, 200, 0));
-    }
-    for (const cv::Point2d &p : det.rejected)
-        cv::circle(out, pix(p.x, p.y), 5, cv::Scalar(0, 0, 255), 1);
-    for (const cv::Point2d &p : det.missing)
-        cv::drawMarker(out, pix(p.x, p.y), cv::Scalar(0, 255, 255), cv::MARKER_SQUARE, 8, 1);
-    bool ok = false;
-    try {
-        ok = cv::imwrite(path, out);
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": cannot write overlay: " + e.err);
-    }
-    if (!ok)
-        throw InputError(path + ": cannot write overlay");
-}
-
 } // namespace zc

@@ -68,8 +68,6 @@ Detection detect_target(const cv::Mat &image, const Target &target, const std::s
 // naming the file when it is missing, empty, or cannot be decoded (truncated, not an image).
 cv::Mat read_image(const std::string &path);
 
-// Overlay: the image in colour with identified points (green crosses), rejected ones (red
-// circles) and missing ones (yellow squares). Throws zc::InputError if `path` cannot be written.
-void write_overlay(const std::string &path, const cv::Mat &image, const Detection &det);
+// Overlays of a detection: detect/overlay.h.
 
 } // namespace zc

@@ -1,5 +1,6 @@
-// Line plots as PNG (cv::imwrite), for the sweeps of Figs. 6-7: one panel, linear axes with
-// ticks, one coloured polyline with markers per series and a legend.
+// Line plots of the sweeps of Figs. 6-7 as PNG, drawn by gnuplot through the report's plotting
+// code (report/gnuplot.h): nice ticks, labelled axes, series told apart by marker and dash as
+// well as colour, the key outside the frame.
 #pragma once
 
 #include <string>
@@ -12,9 +13,10 @@ struct Series {
     std::vector<double> y;
 };
 
-// Writes a 720 x 480 PNG at `path`. xs and every series' y have the same length (>= 1).
-// Throws zc::InputError when the file cannot be written.
+// Writes a 720 x 480 PNG at `path` (atomically). xs and every series' y have the same length
+// (>= 1). `log_y` draws y on a logarithmic axis (positive values). Throws zc::InputError when
+// gnuplot is missing or fails, or the file cannot be written.
 void plot_png(const std::string &path, const std::string &title, const std::string &xlabel, const std::string &ylabel,
-              const std::vector<double> &xs, const std::vector<Series> &series);
+              const std::vector<double> &xs, const std::vector<Series> &series, bool log_y = false);
 
 } // namespace zc::simulate

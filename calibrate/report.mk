@@ -1,0 +1,10 @@
+# calibrate/report: the HTML report rendered in headless Chromium (tests/calibrate/report_browser.sh),
+# run by `make test` in both variants. The script skips with a message when Chromium cannot start.
+.PHONY: calibrate-report-browser-test
+TEST_EXTRA += calibrate-report-browser-test
+calibrate-report-browser-test: $(BUILD)/bin/zoomcal $(BUILD)/tests/report_png_stats
+	@tests/calibrate/report_browser.sh $(BUILD)/bin/zoomcal $(BUILD)/tests/report_png_stats
+
+$(BUILD)/tests/report_png_stats: tests/calibrate/report_png_stats.cpp | $(DEPS)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(HOST_CFLAGS) -o $@ $< $(LDFLAGS) -lopencv_imgcodecs -lopencv_imgproc -lopencv_core
