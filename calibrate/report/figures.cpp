@@ -152,19 +152,21 @@ FigureSpec residual_vectors(const Result &r, const std::vector<Observation> &obs
                 bl.push_back({it->second->x, it->second->y});
         }
         const std::string tag = std::to_string(k);
-        s << "reset session\n" << image_axes(W, H, below) << datablock("$v" + tag, vec)
-          << datablock("$b" + tag, bl.empty() ? std::vector<std::vector<double>>{{NAN, NAN}} : bl);
-        s << "set title " << quote(short_image_name(images[k]) + ": " + std::to_string(n) + " points, rms " +
+        s << panel_reset() << "" << image_axes(W, H, below) << datablock("$v" + tag, vec)
+          << (bl.empty() ? std::string() : datablock("$b" + tag, bl));
+        s << "set title " << quote(short_image_name(images[k]) + ": " + std::to_string(n) + " pts, rms " +
                                    short_num(n ? std::sqrt(ss / n) : 0) + " px")
-          << "\n";
+          << " font ',11'\n";
         s << "set arrow 1 from " << num(0.04 * W) << "," << num(-0.09 * H) << " to " << num(0.04 * W + ref * scale)
           << "," << num(-0.09 * H) << " head size screen 0.008,25 filled lw 2 lc rgb '#000000' front\n";
         s << "set label 1 " << quote(short_num(ref) + " px") << " at " << num(0.06 * W + ref * scale) << ","
           << num(-0.09 * H) << " left front\n";
-        s << "set label 2 " << quote(std::to_string(bl.size()) + " blunders x") << " at " << num(0.96 * W) << ","
+        s << "set label 2 " << quote("blunders: " + std::to_string(bl.size())) << " at " << num(0.96 * W) << ","
           << num(-0.09 * H) << " right front\n";
-        s << "plot $v" << tag << " using 1:2:3:4 with vectors head size screen 0.006,25 filled lw 1.2 lc rgb '#0072B2', "
-          << "$b" << tag << " using 1:2 with points pt 2 ps 1.6 lw 2 lc rgb '#D55E00'\n";
+        s << "plot $v" << tag << " using 1:2:3:4 with vectors head size screen 0.006,25 filled lw 1.2 lc rgb '#0072B2'";
+        if (!bl.empty())
+            s << ", $b" << tag << " using 1:2 with points pt 2 ps 1.6 lw 2 lc rgb '#D55E00'";
+        s << "\n";
     }
     s << "unset multiplot\n";
     f.body = s.str();
@@ -203,9 +205,9 @@ FigureSpec rms_per_image(const Result &r)
     for (size_t k = 0; k < n; k++)
         rows.push_back({double(k), r.images[k].rms, double(r.images[k].points)});
     s << datablock("$r", rows);
-    s << "set key outside right top vertical Left reverse samplen 3\n";
+    s << "set key outside top center horizontal Left reverse samplen 3\n";
     s << "plot $r using 1:2 with boxes lc rgb '#56B4E9' title 'per image', "
-      << "$r using 1:2:(sprintf('%d pts', $3)) with labels offset 0,0.7 notitle";
+      << "$r using 1:($2 / 2):(sprintf('%d pts', $3)) with labels notitle";
     if (std::isfinite(r.rms))
         s << ", " << num(r.rms) << " with lines lt 2 lw 2 title " << quote("all images: " + short_num(r.rms) + " px");
     s << "\n";
@@ -217,91 +219,107 @@ FigureSpec rms_per_image(const Result &r)
 
 FigureSpec residual_distribution(const Result &r)
 {
-    // Standardised residuals v / sqrt(redundancy number): each has the variance sigma0^2 when
-    // the model holds, so their histogram should follow N(0, sigma0^2).
-    std::vector<double> u;
-    bool standardised = true;
+    // The w statistics of data snooping, w = v / (sigma_obs sqrt(r)) (r the redundancy number):
+    // N(0, 1) when the observations' a priori sigma is right, N(0, sigma0^2) with the fitted
+    // one. Without them, v / sqrt(r) (variance sigma0^2 in px^2 for unit weights), else v.
+    enum { W, STD, RAW } kind = W;
     for (const auto &v : r.residuals) {
-        const double rx = v.rx, ry = v.ry;
-        if (std::isfinite(rx) && rx > 1e-6 && std::isfinite(ry) && ry > 1e-6) {
-            u.push_back(v.vx / std::sqrt(rx));
-            u.push_back(v.vy / std::sqrt(ry));
+        if (kind == W && !(std::isfinite(v.wx) && std::isfinite(v.wy)))
+            kind = STD;
+        if (kind == STD && !(v.rx > 1e-6 && v.ry > 1e-6))
+            kind = RAW;
+    }
+    std::vector<double> u;
+    for (const auto &v : r.residuals) {
+        if (kind == W) {
+            u.push_back(v.wx);
+            u.push_back(v.wy);
+        } else if (kind == STD) {
+            u.push_back(v.vx / std::sqrt(v.rx));
+            u.push_back(v.vy / std::sqrt(v.ry));
         } else {
-            standardised = false;
             u.push_back(v.vx);
             u.push_back(v.vy);
         }
     }
-    const double s0 = std::isfinite(r.sigma0) && r.sigma0 > 0 ? r.sigma0 : [&] {
-        double ss = 0;
-        for (double a : u)
-            ss += a * a;
-        return std::sqrt(ss / std::max<size_t>(1, u.size()));
-    }();
-    double lo = -4 * s0, hi = 4 * s0;
-    for (double a : u) {
-        lo = std::min(lo, a);
-        hi = std::max(hi, a);
+    double ss = 0;
+    for (double a : u)
+        ss += a * a;
+    const double spread = std::sqrt(ss / std::max<size_t>(1, u.size()));
+    const double s0 = kind == W && std::isfinite(r.sigma0) && r.sigma0 > 0 ? r.sigma0 : spread;
+    std::vector<double> bv;
+    for (const auto &b : r.blunders) {
+        if (kind == W && std::isfinite(b.w))
+            bv.push_back(b.w);
+        else if (kind != W)
+            for (double a : {b.vx, b.vy})
+                if (std::isfinite(a))
+                    bv.push_back(a);
     }
-    for (const auto &b : r.blunders)
-        for (double a : {b.vx, b.vy})
-            if (std::isfinite(a)) {
-                lo = std::min(lo, a);
-                hi = std::max(hi, a);
-            }
-    const double m = std::max(-lo, hi);
+    double m = 4 * std::max(s0, kind == W ? 1.0 : 0.0);
+    for (double a : u)
+        m = std::max(m, std::fabs(a));
+    for (double a : bv)
+        m = std::max(m, std::fabs(a));
     const Ticks tx = nice_ticks(-m, m, 8);
     const int nb = int(std::clamp(std::sqrt(double(u.size())) * 1.5, 12.0, 60.0));
-    const double bw = (tx.hi - tx.lo) / nb;
-    std::vector<double> counts(size_t(nb), 0);
+    // Bins no wider than a third of sigma0, so the histogram shows the shape.
+    const int bins = std::max(nb, int(std::min(200.0, std::ceil((tx.hi - tx.lo) / (s0 / 3)))));
+    const double bw = (tx.hi - tx.lo) / bins;
+    std::vector<double> counts(size_t(bins), 0);
     for (double a : u) {
-        const int b = std::clamp(int(std::floor((a - tx.lo) / bw)), 0, nb - 1);
+        const int b = std::clamp(int(std::floor((a - tx.lo) / bw)), 0, bins - 1);
         counts[size_t(b)] += 1;
     }
     double cmax = 0;
     std::vector<std::vector<double>> hist;
-    for (int b = 0; b < nb; b++) {
+    for (int b = 0; b < bins; b++) {
         hist.push_back({tx.lo + (b + 0.5) * bw, counts[size_t(b)]});
         cmax = std::max(cmax, counts[size_t(b)]);
     }
-    const double peak = double(u.size()) * bw / (s0 * std::sqrt(2 * kPi));
-    cmax = std::max(cmax, peak);
+    cmax = std::max(cmax, double(u.size()) * bw / (s0 * std::sqrt(2 * kPi)));
     std::vector<std::vector<double>> bl;
-    for (const auto &b : r.blunders)
-        for (double a : {b.vx, b.vy})
-            if (std::isfinite(a))
-                bl.push_back({a, 0.04 * cmax});
+    for (double a : bv)
+        bl.push_back({a, 0.05 * cmax});
+    const std::string unit = kind == W ? "w = v / (sigma_obs sqrt(r)) (no unit)"
+                                       : kind == STD ? "v / sqrt(redundancy number) (px)" : "residual (px)";
     FigureSpec f;
     f.key = "residual-distribution";
     f.title = "Distribution of the residuals against the normal law of sigma0";
     f.width = 960;
-    f.height = 400;
+    f.height = 420;
     std::ostringstream s;
-    s << "set title " << quote(std::string(standardised ? "Standardised residuals v / sqrt(r)" : "Residuals") +
-                               " of x and y, " + std::to_string(u.size()) + " values") << "\n";
-    s << axis_ticks("x", tx, standardised ? "v / sqrt(redundancy number) (px)" : "residual (px)");
+    s << "set title " << quote(std::string(kind == W ? "Normalised residuals w" : kind == STD ? "Standardised residuals" : "Residuals") +
+                               " of x and y: " + std::to_string(u.size()) + " values, rms " + short_num(spread))
+      << "\n";
+    s << axis_ticks("x", tx, unit);
     s << axis("y", 0, cmax * 1.1, "count per bin", 5);
     s << "set style fill solid 0.45 border lc rgb '#0072B2'\nset boxwidth " << num(bw * 0.95) << "\n";
-    s << datablock("$h", hist) << datablock("$bl", bl.empty() ? std::vector<std::vector<double>>{{NAN, NAN}} : bl);
-    s << "s0 = " << num(s0) << "\nN = " << num(double(u.size()) * bw) << "\nset samples 400\n";
-    s << "set key outside right top vertical Left reverse samplen 3 spacing 1.3\n";
+    s << datablock("$h", hist) << (bl.empty() ? std::string() : datablock("$bl", bl));
+    s << "s0 = " << num(s0) << "\nN = " << num(double(u.size()) * bw) << "\nset samples 600\n";
+    s << "set key outside top center horizontal Left reverse samplen 3 spacing 1.1\n";
     s << "plot $h using 1:2 with boxes lc rgb '#0072B2' title 'residuals', "
       << "N / (s0 * sqrt(2 * pi)) * exp(-x * x / (2 * s0 * s0)) with lines lt 2 lw 2.5 title "
-      << quote("N(0, sigma0^2), sigma0 = " + short_num(s0) + " px") << ", "
-      << "$bl using 1:2 with points pt 9 ps 2 lc rgb '#D55E00' title "
-      << quote(std::to_string(r.blunders.size()) + " removed blunders (vx, vy)") << "\n";
+      << quote("N(0, σ0²), σ0 = " + short_num(s0) + (kind == W ? "" : " px"));
+    if (kind == W)
+        s << ", N / sqrt(2 * pi) * exp(-x * x / 2) with lines lt 7 lw 1.5 title 'N(0, 1): a priori sigma'";
+    s << (bl.empty() ? ", keyentry" : ", $bl using 1:2") << " with points pt 9 ps 2 lc rgb '#D55E00' title "
+      << quote(std::to_string(r.blunders.size()) + " removed blunder" + (r.blunders.size() == 1 ? "" : "s") +
+               (kind == W ? " (their w)" : " (vx, vy)"))
+      << "\n";
     f.body = s.str();
-    f.caption = "Histogram of the residuals" +
-                std::string(standardised ? ", each divided by the square root of its redundancy number so that all "
-                                           "have the variance sigma0^2 when the model holds,"
-                                         : " (no redundancy numbers in the result),") +
-                " against the normal density of the fitted sigma0 (dashed). The orange triangles on the axis are the "
-                "residuals of the observations removed by data snooping. Heavy tails or a skew are a model error "
-                "or unremoved blunders.";
+    f.caption = std::string(kind == W ? "Histogram of the normalised residuals w of x and y (data snooping's statistics: each "
+                                        "residual over its own standard deviation)"
+                                      : kind == STD ? "Histogram of the residuals, each over the square root of its redundancy number"
+                                                    : "Histogram of the residuals") +
+                ", against the normal law of the fitted sigma0 (dashed)" +
+                std::string(kind == W ? " and of the a priori sigma (dotted, N(0, 1))" : "") +
+                ". The orange triangles are the observations removed as blunders. Heavy tails or a skew mean a "
+                "model error or blunders left in.";
     return f;
 }
 
-FigureSpec distortion_maps(const Result &r)
+FigureSpec distortion_maps(const Result &r, bool split)
 {
     const zc_intrinsics full = intrinsics_of(r);
     zc_intrinsics radial = full, decentring = full;
@@ -311,17 +329,23 @@ FigureSpec distortion_maps(const Result &r)
     struct Part {
         const char *name;
         zc_intrinsics in;
-    } parts[] = {{"all terms", full}, {"radial (a1 a2 a3)", radial}, {"decentring (p1 p2 p3)", decentring}};
+    };
+    const std::vector<Part> parts = split ? std::vector<Part>{{"radial (a1 a2 a3)", radial},
+                                                              {"decentring (p1 p2 p3)", decentring}}
+                                          : std::vector<Part>{{"all terms, |d| in px", full}};
     FigureSpec f;
-    f.key = "distortion";
-    f.title = "The distortion over the image: magnitude and direction";
+    f.key = split ? "distortion-parts" : "distortion";
+    f.title = split ? "The distortion's radial and decentring parts over the image"
+                    : "The distortion over the image: magnitude and direction";
     f.width = 960;
-    f.height = 420;
+    f.height = split ? 440 : 620;
     std::ostringstream s;
-    s << "set multiplot layout 1,3 title 'Distortion d(x, y) of the fitted model: |d| in colour with contours, "
-         "arrows its direction'\n";
-    const int nx = 48, ny = int(std::lround(nx * H / W));
-    for (int p = 0; p < 3; p++) {
+    s << "set multiplot layout 1," << parts.size() << " title "
+      << quote(std::string(split ? "The radial and the decentring part of d(x, y)" : "Distortion d(x, y) of the fitted model") +
+               ": |d| in colour with contours, arrows its direction")
+      << "\n";
+    const int nx = 64, ny = int(std::lround(nx * H / W));
+    for (size_t p = 0; p < parts.size(); p++) {
         const zc_intrinsics &in = parts[p].in;
         std::ostringstream grid;
         double dmax = 0;
@@ -338,8 +362,8 @@ FigureSpec distortion_maps(const Result &r)
             grid << "\n";
         }
         std::vector<std::vector<double>> vec;
-        const int vx = 9, vy = 7;
-        const double scale = dmax > 0 ? nice_below(0.7 * (W / vx) / dmax) : 1;
+        const int vx = split ? 9 : 13, vy = int(std::lround(vx * H / W));
+        const double scale = dmax > 0 ? nice_below(1.3 * (W / vx) / dmax) : 1;
         for (int i = 0; i < vx; i++)
             for (int j = 0; j < vy; j++) {
                 const double x = W * (i + 0.5) / vx, y = H * (j + 0.5) / vy;
@@ -349,14 +373,14 @@ FigureSpec distortion_maps(const Result &r)
             }
         const std::string tag = std::to_string(p);
         const Ticks tc = nice_ticks(0, dmax > 0 ? dmax : 1e-3, 5);
-        s << "reset session\nset view map\nset size ratio -1\nunset grid\n";
+        s << panel_reset() << "set view map\nset size ratio -1\nunset grid\nset lmargin 10\nset rmargin 12\n";
         s << axis_ticks("x", nice_ticks(0, W, 4), "x (px)") << axis_ticks("y", nice_ticks(0, H, 4), "y (px)");
         s << "set xrange [0:" << num(W) << "]\nset yrange [0:" << num(H) << "]\n";
-        s << axis_ticks("cb", tc, "|d| (px)");
+        s << axis_ticks("cb", tc, "") << "unset cblabel\n";
         s << "set palette defined (0 '#ffffff', 1 '#fde0c5', 2 '#f59e72', 3 '#d1495b', 4 '#5c1a33')\n";
         s << "set colorbox vertical user origin graph 1.04, graph 0 size graph 0.05, graph 1\n";
-        s << "set title " << quote(std::string(parts[p].name) + ", max " + short_num(dmax) + " px, arrows x" +
-                                   short_num(scale)) << "\n";
+        s << "set title " << quote(std::string(parts[p].name) + ": max " + short_num(dmax) + " px, arrows x" +
+                                   short_num(scale)) << " font ',12'\n";
         s << "$g" << tag << " << EOD\n" << grid.str() << "EOD\n" << datablock("$a" + tag, vec);
         s << "set contour base\nset cntrparam levels discrete ";
         for (size_t k = 1; k + 1 < tc.values.size(); k++)
@@ -371,10 +395,12 @@ FigureSpec distortion_maps(const Result &r)
     }
     s << "unset multiplot\n";
     f.body = s.str();
-    f.caption = "The displacement d = observed - ideal of the fitted model over the image (x right, y up, px), in total "
-                "and split into its radial and decentring parts. The colour and the contour lines (at the colour "
-                "bar's ticks) give |d|; the arrows its direction, scaled as the panel's title says. The white spot "
-                "of the radial part is the principal point.";
+    f.caption = split ? "The displacement of the fitted model split into its radial part (a1..a3, symmetric about the "
+                        "principal point, zero on the circle r = r0) and its decentring part (p1..p3). Colour and "
+                        "contour lines (at the colour bar's ticks) give |d| in px, the arrows its direction."
+                      : "The displacement d = observed - ideal of the fitted model over the image (x right, y up, px). "
+                        "The colour and the contour lines (at the colour bar's ticks) give |d|; the arrows its "
+                        "direction, scaled as the title says. A distortion growing wrong towards a corner shows here.";
     return f;
 }
 
@@ -456,7 +482,7 @@ FigureSpec correlation_map(const Result &r)
     s << "set cbrange [-1:1]\nset cbtics ('-1' -1, '-0.5' -0.5, '0' 0, '0.5' 0.5, '1' 1)\nset cblabel 'correlation'\n";
     s << "set palette defined (-1 '#2166ac', -0.5 '#92c5de', 0 '#f7f7f7', 0.5 '#f4a582', 1 '#b2182b')\n";
     s << "$m << EOD\n" << m.str() << "EOD\n";
-    s << "plot $m matrix with image notitle, "
+    s << "plot $m matrix with image pixels notitle, "
       << "$m matrix using 1:2:(abs($3) < 0.6 ? sprintf('%.2f', $3) : '') with labels font ',11' tc rgb '#000000' notitle, "
       << "$m matrix using 1:2:(abs($3) >= 0.6 ? sprintf('%.2f', $3) : '') with labels font ',11' tc rgb '#ffffff' "
          "notitle\n";
@@ -539,13 +565,13 @@ FigureSpec sigma_bars(const Result &r)
         else
             rows.push_back({double(k), bars[k].sigma_px});
     }
-    s << datablock("$s", rows.empty() ? std::vector<std::vector<double>>{{NAN, NAN}} : rows)
-      << datablock("$f", fixed.empty() ? std::vector<std::vector<double>>{{NAN, NAN}} : fixed);
-    s << "set key outside right top vertical Left reverse samplen 2\n";
+    s << datablock("$s", rows.empty() ? std::vector<std::vector<double>>{{-1, std::pow(10.0, a)}} : rows)
+      << datablock("$f", fixed.empty() ? std::vector<std::vector<double>>{{-1, std::pow(10.0, a)}} : fixed);
+    s << "set key outside top center horizontal Left reverse samplen 2\n";
     s << "plot $s using 1:2 with boxes lc rgb '#009E73' title 'sigma', "
       << "$s using 1:2:(sprintf('%.3g', $2)) with labels offset 0,0.7 notitle, "
-      << "$f using 1:2:('fixed') with labels tc rgb '#777777' notitle, "
-      << "$f using 1:2 with points pt 0 title 'fixed: no bar'\n";
+      << "$f using 1:2:('fixed') with labels tc rgb '#777777' notitle"
+      << "\n";
     f.body = s.str();
     f.caption = "The adjustment's standard deviation of each intrinsic: x0, y0, fx, fy directly in pixels, each "
                 "distortion coefficient as the displacement its sigma makes at the image corner farthest from the "
@@ -607,24 +633,24 @@ FigureSpec poses(const Result &r, const std::vector<Observation> *obs)
     }
     std::ostringstream s;
     s << "set multiplot layout 1,2 title " << quote("The " + std::to_string(cams.size()) + " camera positions (numbered: images in RESULT.yaml order), optical axes, and the target") << "\n";
-    const std::string data = datablock("$t", target.empty() ? std::vector<std::vector<double>>{{NAN, NAN, NAN}} : target) +
+    const std::string data = (target.empty() ? std::string() : datablock("$t", target)) +
                              datablock("$c", cams) + datablock("$a", axes);
     const char *names[3] = {"X (mm)", "Y (mm)", "Z (mm)"};
     // Left: 3-D view. Right: the view from above the target plane's X axis (X against Z).
-    s << "reset session\n" << data << "set view 62, 32, 1, 1\nset view equal xyz\nset xyplane 0\n";
+    s << panel_reset() << "" << data << "set view 62, 32, 1, 1\nset view equal xyz\nset xyplane 0\n";
     const char *ax[3] = {"x", "y", "z"};
     for (int c = 0; c < 3; c++)
         s << axis(ax[c], lo[c], hi[c], names[c], 4);
-    s << "set title '3-D view'\nset key at screen 0.49, screen 0.06 right bottom samplen 2\n";
-    s << "splot $t using 1:2:3 with points pt 7 ps 0.3 lc rgb '#555555' title 'target points', "
-      << "$a using 1:2:3:4:5:6 with vectors nohead lc rgb '#0072B2' lw 1.5 notitle, "
+    s << "set title '3-D view'\nset key at screen 0.49, screen 0.04 right bottom horizontal samplen 2\n";
+    s << "splot " << (target.empty() ? "keyentry" : "$t using 1:2:3") << " with points pt 7 ps 0.3 lc rgb '#555555' title 'target points', "
+      << "$a using 1:2:3:4:5:6 with vectors nohead lc rgb '#0072B2' lw 1.5 dt 1 notitle, "
       << "$c using 1:2:3 with points pt 5 ps 1.2 lc rgb '#D55E00' title 'cameras', "
       << "$c using 1:2:3:(sprintf('%d', $4)) with labels offset 1.2,0.6 notitle\n";
-    s << "reset session\n" << data << "set size ratio -1\n";
+    s << panel_reset() << "" << data << "set size ratio -1\n";
     s << axis("x", lo[0], hi[0], names[0], 5) << axis("y", lo[2], hi[2], names[2], 5);
     s << "set title 'seen from above: X against Z'\nset key outside bottom center horizontal samplen 2\n";
-    s << "plot $t using 1:3 with points pt 7 ps 0.3 lc rgb '#555555' title 'target points', "
-      << "$a using 1:3:4:6 with vectors head size screen 0.008,25 filled lc rgb '#0072B2' lw 1.5 title 'optical axis', "
+    s << "plot " << (target.empty() ? "keyentry" : "$t using 1:3") << " with points pt 7 ps 0.3 lc rgb '#555555' title 'target points', "
+      << "$a using 1:3:4:6 with vectors head size screen 0.008,25 filled lc rgb '#0072B2' lw 1.5 dt 1 title 'optical axis', "
       << "$c using 1:3 with points pt 5 ps 1.2 lc rgb '#D55E00' title 'cameras', "
       << "$c using 1:3:(sprintf('%d', $4)) with labels offset 1.2,0.6 notitle\n";
     s << "unset multiplot\n";
@@ -645,7 +671,7 @@ std::string channel_unit(const std::string &c)
     if (c == "fx" || c == "fy" || c == "x0" || c == "y0" || c == "r0")
         return "px";
     if (c == "a1" || c == "a2" || c == "a3")
-        return "1";
+        return "no unit";
     if (c == "p1" || c == "p2")
         return "1/px";
     if (c == "p3")
@@ -684,7 +710,7 @@ FigureSpec against_zoom(const table::Grid &g, const std::vector<size_t> &channel
             }
             series.push_back(se);
         }
-        s << "reset session\n"
+        s << panel_reset() << ""
           << line_plot(g.channels[c], "zoom (motor units)", channel_label(g.channels[c]), series, false,
                        "$z" + std::to_string(k) + "_");
     }
@@ -701,13 +727,13 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
             if (t.channels[k] == g.channels[c])
                 pairs.push_back({c, int(k)});
     const int n = int(pairs.size());
-    const int cols = std::min(3, std::max(1, n)), rows = (n + cols - 1) / cols;
+    const int cols = std::min(2, std::max(1, n)), rows = (n + cols - 1) / cols;
     const bool one_d = g.nf() == 1 || g.nz() == 1;
     FigureSpec f;
     f.key = "table-surfaces";
     f.title = "The table's surfaces, per channel, with the leave-one-out errors at the nodes";
     f.width = 960;
-    f.height = 40 + rows * 330;
+    f.height = 40 + rows * 320;
     std::ostringstream s;
     s << "set multiplot layout " << rows << "," << cols << " title "
       << quote(one_d ? "Table channels along the calibrated axis: curve = table, points = calibrated nodes, labels = leave-one-out error"
@@ -737,11 +763,16 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
                     loo[g.node(i, j)] = std::isfinite(loo[g.node(i, j)]) ? std::max(loo[g.node(i, j)], ef[e]) : ef[e];
         std::vector<std::vector<double>> nodes;
         for (size_t i = 0; i < g.nz(); i++)
-            for (size_t j = 0; j < g.nf(); j++)
-                nodes.push_back({g.zoom[i], g.focus[j], g.values[c][g.node(i, j)], 100 * loo[g.node(i, j)]});
+            for (size_t j = 0; j < g.nf(); j++) {
+                // Label positions: below the top row of nodes, above the others (inside the frame).
+                const double fr = g.focus.back() - g.focus.front();
+                const double ly = g.focus[j] + (j + 1 == g.nf() && g.nf() > 1 ? -0.09 : 0.09) * fr;
+                nodes.push_back({g.zoom[i], g.focus[j], g.values[c][g.node(i, j)], 100 * loo[g.node(i, j)], ly});
+            }
         const std::string tag = std::to_string(k);
-        s << "reset session\nset title " << quote(g.channels[c] + (ch.relative ? "" : " (LOO relative to its largest |value|)")) << "\n";
-        s << datablock("$n" + tag, nodes);
+        s << panel_reset() << "set title "
+          << quote(channel_label(g.channels[c]) + (ch.relative ? "" : ", LOO relative to its largest |value|")) << "\n";
+        s << datablock("$n" + tag, nodes) << "set style textbox opaque noborder\n";
         if (one_d) {
             const bool along_zoom = g.nf() == 1;
             const std::vector<double> &ax = along_zoom ? g.zoom : g.focus;
@@ -767,42 +798,40 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
             const int col = along_zoom ? 1 : 2;
             s << "plot $c" << tag << " using 1:2 with lines lt 1 notitle, $n" << tag << " using " << col
               << ":3 with points lt 2 pt 7 ps 1.0 notitle, $n" << tag << " using " << col
-              << ":3:($4 == $4 ? sprintf('%.2g %%', $4) : '') with labels offset 0,1 font ',10' notitle\n";
+              << ":3:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed offset 0,1.1 font ',10' notitle\n";
         } else {
-            std::ostringstream grid;
+            std::vector<std::vector<double>> grid;
             double lo = INFINITY, hi = -INFINITY;
-            const int nz = 40, nf = 24;
-            for (int i = 0; i <= nz; i++) {
-                const double z = g.zoom.front() + (g.zoom.back() - g.zoom.front()) * i / nz;
-                for (int j = 0; j <= nf; j++) {
-                    const double fo = g.focus.front() + (g.focus.back() - g.focus.front()) * j / nf;
+            const int nz = 60, nf = 30;
+            for (int j = 0; j <= nf; j++) {
+                const double fo = g.focus.front() + (g.focus.back() - g.focus.front()) * j / nf;
+                for (int i = 0; i <= nz; i++) {
+                    const double z = g.zoom.front() + (g.zoom.back() - g.zoom.front()) * i / nz;
                     const double v = table_value(t, tc, z, fo);
                     if (std::isfinite(v)) {
                         lo = std::min(lo, v);
                         hi = std::max(hi, v);
                     }
-                    grid << num(z) << " " << num(fo) << " " << num(v) << "\n";
+                    grid.push_back({z, fo, v});
                 }
-                grid << "\n";
             }
             if (!std::isfinite(lo)) {
                 lo = 0;
                 hi = 1;
             }
             const Ticks tcb = nice_ticks(lo, hi, 4);
-            const double zpad = 0.04 * (g.zoom.back() - g.zoom.front()), fpad = 0.08 * (g.focus.back() - g.focus.front());
-            s << "set view map\nunset grid\n";
-            s << axis("x", g.zoom.front(), g.zoom.back(), "zoom (motor units)", 4)
+            const double zpad = 0.05 * (g.zoom.back() - g.zoom.front()), fpad = 0.1 * (g.focus.back() - g.focus.front());
+            s << "unset grid\nset lmargin 11\nset rmargin 13\n";
+            s << axis("x", g.zoom.front(), g.zoom.back(), "zoom (motor units)", 5)
               << axis("y", g.focus.front(), g.focus.back(), "focus (motor units)", 4)
-              << axis_ticks("cb", tcb, channel_label(g.channels[c]));
+              << axis_ticks("cb", tcb, "") << "unset cblabel\n";
             s << "set xrange [" << num(g.zoom.front() - zpad) << ":" << num(g.zoom.back() + zpad) << "]\n";
             s << "set yrange [" << num(g.focus.front() - fpad) << ":" << num(g.focus.back() + fpad) << "]\n";
             s << "set palette defined (0 '#f7fbff', 1 '#c6dbef', 2 '#6baed6', 3 '#2171b5', 4 '#08306b')\n";
-            s << "set colorbox vertical user origin graph 1.03, graph 0 size graph 0.05, graph 1\n";
-            s << "$s" << tag << " << EOD\n" << grid.str() << "EOD\n";
-            s << "splot $s" << tag << " using 1:2:3 with pm3d notitle, $n" << tag
-              << " using 1:2:3 with points pt 1 ps 1.4 lw 2 lc rgb '#D55E00' notitle, $n" << tag
-              << " using 1:2:3:($4 == $4 ? sprintf('%.2g %%', $4) : '') with labels offset 0,0.9 font ',10' "
+            s << datablock("$s" + tag, grid);
+            s << "plot $s" << tag << " using 1:2:3 with image pixels notitle, $n" << tag
+              << " using 1:2 with points pt 1 ps 1.6 lw 2 lc rgb '#D55E00' notitle, $n" << tag
+              << " using 1:5:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed font ',10' "
                  "tc rgb '#000000' notitle\n";
         }
     }
@@ -871,33 +900,33 @@ FigureSpec principal_point_figure(const adjust::PrincipalPoint &fit, const adjus
         const Eigen::Vector2d p = l.centroid + a * dir, q = l.centroid + b * dir;
         lines_full.push_back({p(0), p(1), q(0) - p(0), q(1) - p(1)});
         const Eigen::Vector2d foot = l.centroid + tc * dir;
-        const Eigen::Vector2d p2 = foot - 1.6 * h * dir, q2 = foot + 1.6 * h * dir;
+        const Eigen::Vector2d p2 = foot - 3 * h * dir, q2 = foot + 3 * h * dir;
         lines_zoom.push_back({p2(0), p2(1), q2(0) - p2(0), q2(1) - p2(1)});
     }
     FigureSpec f;
     f.key = "principal-point";
     f.title = "Principal point by zooming";
     f.width = 960;
-    f.height = 440;
+    f.height = 480;
     std::ostringstream s;
     const std::string data = datablock("$tr", tracks) + datablock("$lf", lines_full) + datablock("$lz", lines_zoom) +
                              datablock("$e1", ellipse(1)) + datablock("$e3", ellipse(3)) +
                              datablock("$pp", {{c(0), c(1)}});
     s << "set multiplot layout 1,2 title " << quote("Principal point by zooming: x0 = " + fmt("%.3f", c(0)) + ", y0 = " + fmt("%.3f", c(1)) + " px, from " + std::to_string(fit.lines.size()) + " point tracks over " + std::to_string(prob.images.size()) + " zoom steps") << "\n";
-    s << "reset session\n" << data << image_axes(W, H, 0.14 * H);
+    s << panel_reset() << "" << data << image_axes(W, H, 0);
     s << "set title 'the tracks and their lines over the image'\n";
-    s << "set key at " << num(W) << "," << num(-0.02 * H) << " right top horizontal samplen 2 spacing 1 font ',11'\n";
+    s << "set key outside bottom center horizontal samplen 2 spacing 1 font ',11'\n";
     s << "set palette defined (0 '#9ecae1', 1 '#08306b')\nunset colorbox\n";
     s << "plot $lf using 1:2:3:4 with vectors nohead lc rgb '#999999' lw 0.8 title 'fitted lines', "
       << "$tr using 1:2:3 with points pt 7 ps 0.35 lc palette title 'points (dark: later steps)', "
       << "$pp using 1:2 with points pt 3 ps 2.5 lw 2 lc rgb '#D55E00' title 'principal point'\n";
-    s << "reset session\n" << data << "set size ratio -1\n";
+    s << panel_reset() << "" << data << "set size ratio -1\n";
     s << axis("x", c(0) - h, c(0) + h, "x (px)", 4) << axis("y", c(1) - h, c(1) + h, "y (px)", 4);
-    s << "set title " << quote("around the principal point (+-" + short_num(h) + " px)") << "\n";
-    s << "set key outside right top vertical Left reverse samplen 2 font ',11'\n";
-    s << "plot $lz using 1:2:3:4 with vectors nohead lc rgb '#999999' lw 0.8 title 'lines', "
-      << "$e1 using 1:2 with lines lt 1 lw 2 title '1 sigma', $e3 using 1:2 with lines lt 2 lw 2 title '3 sigma', "
-      << "$pp using 1:2 with points pt 3 ps 2.5 lw 2 lc rgb '#D55E00' title 'x0, y0'\n";
+    s << "set title " << quote("around the principal point (±" + short_num(h) + " px)") << "\n";
+    s << "set key outside right center vertical Left reverse samplen 2 font ',11'\n";
+    s << "plot $lz using 1:2:3:4 with vectors nohead lc rgb '#bbbbbb' lw 0.8 title 'lines', "
+      << "$pp using 1:2 with points pt 1 ps 1.5 lw 1.5 lc rgb '#000000' title 'x0, y0', "
+      << "$e1 using 1:2 with lines lt 1 lw 2.5 title '1 σ ellipse', $e3 using 1:2 with lines lt 2 lw 2.5 title '3 σ ellipse'\n";
     s << "unset multiplot\n";
     f.body = s.str();
     f.caption = "Zooming moves every image point along a line through the principal point. Left: each control "
@@ -946,7 +975,8 @@ std::vector<FigureSpec> setting_figures(const Result &r, const std::vector<Obser
     if (r.has_residuals && !r.residuals.empty())
         out.push_back(residual_distribution(r));
     if (distortion_estimated(r)) {
-        out.push_back(distortion_maps(r));
+        out.push_back(distortion_maps(r, false));
+        out.push_back(distortion_maps(r, true));
         out.push_back(radial_profile(r));
     } else
         notes->push_back("the result has no distortion (a1..a3, p1..p3 all zero): no distortion maps.");

@@ -48,22 +48,25 @@ void require_gnuplot(const std::string &what)
 
 namespace {
 
-const char *const kStyle = "set encoding utf8\n"
-                           "set termoption noenhanced\n"
-                           "set linetype 1 lc rgb '#0072B2' lw 2 pt 7 ps 0.9 dt 1\n"
-                           "set linetype 2 lc rgb '#D55E00' lw 2 pt 5 ps 0.8 dt 2\n"
-                           "set linetype 3 lc rgb '#009E73' lw 2 pt 9 ps 1.1 dt 3\n"
-                           "set linetype 4 lc rgb '#CC79A7' lw 2 pt 13 ps 1.1 dt 4\n"
-                           "set linetype 5 lc rgb '#E69F00' lw 2 pt 6 ps 0.9 dt 5\n"
-                           "set linetype 6 lc rgb '#56B4E9' lw 2 pt 4 ps 0.8 dt (10,4,2,4)\n"
-                           "set linetype 7 lc rgb '#000000' lw 2 pt 8 ps 1.0 dt (2,3)\n"
-                           "set linetype 8 lc rgb '#999999' lw 2 pt 12 ps 1.1 dt (12,6)\n"
-                           "set linetype cycle 8\n"
-                           "set grid back lc rgb '#e4e4e4' lw 1 dt 1\n"
-                           "set border lw 1 lc rgb '#000000'\n"
-                           "set tics out nomirror\n"
-                           "set key noautotitle\n"
-                           "set datafile missing 'NaN'\n";
+// Line types: set once per figure (`reset` keeps them).
+const char *const kLineTypes = "set encoding utf8\n"
+                               "set termoption noenhanced\n"
+                               "set linetype 1 lc rgb '#0072B2' lw 2 pt 7 ps 0.9 dt 1\n"
+                               "set linetype 2 lc rgb '#D55E00' lw 2 pt 5 ps 0.8 dt 2\n"
+                               "set linetype 3 lc rgb '#009E73' lw 2 pt 9 ps 1.1 dt 3\n"
+                               "set linetype 4 lc rgb '#CC79A7' lw 2 pt 13 ps 1.1 dt 4\n"
+                               "set linetype 5 lc rgb '#E69F00' lw 2 pt 6 ps 0.9 dt 5\n"
+                               "set linetype 6 lc rgb '#56B4E9' lw 2 pt 4 ps 0.8 dt (10,4,2,4)\n"
+                               "set linetype 7 lc rgb '#000000' lw 2 pt 8 ps 1.0 dt (2,3)\n"
+                               "set linetype 8 lc rgb '#999999' lw 2 pt 12 ps 1.1 dt (12,6)\n"
+                               "set linetype cycle 8\n";
+
+// The rest of the style: again after every `reset` (panel_reset).
+const char *const kAxesStyle = "set grid back lc rgb '#e4e4e4' lw 1 dt 1\n"
+                               "set border lw 1 lc rgb '#000000'\n"
+                               "set tics out nomirror\n"
+                               "set key noautotitle\n"
+                               "set datafile missing 'NaN'\n";
 
 std::string temp_path(const std::string &tag, int *fd)
 {
@@ -132,7 +135,7 @@ std::string render(const std::string &body, int width, int height, Format format
         s << "set terminal svg size " << width << "," << height << " font 'sans,13' background '#ffffff'\n";
     else
         s << "set terminal pngcairo size " << width << "," << height << " font 'sans,10' background '#ffffff'\n";
-    s << kStyle << body << "\n";
+    s << kLineTypes << kAxesStyle << body << "\n";
     write_all(script.fd, s.str(), script.path);
     const pid_t pid = ::fork();
     if (pid < 0)
@@ -198,6 +201,8 @@ std::string inline_svg(const std::string &svg, const std::string &prefix)
     }
     return head + s.substr(tag_end);
 }
+
+std::string panel_reset() { return std::string("reset\n") + kAxesStyle; }
 
 std::string quote(const std::string &text)
 {
@@ -317,7 +322,7 @@ std::string line_plot(const std::string &title, const std::string &xlabel, const
     const Ticks tx = nice_ticks(xlo, xhi, 6);
     const double xpad = 0.03 * (tx.hi - tx.lo);
     s << "set xrange [" << num(tx.lo - xpad) << ":" << num(tx.hi + xpad) << "]\n";
-    s << "set key outside right top vertical Left reverse samplen 3 spacing 1.2\n";
+    s << "set key outside top center horizontal Left reverse samplen 3 spacing 1.1 width 1\n";
     std::vector<std::vector<double>> rows;
     std::string plot = "plot ";
     for (size_t k = 0; k < series.size(); k++) {
@@ -329,9 +334,13 @@ std::string line_plot(const std::string &title, const std::string &xlabel, const
             rows.push_back({se.x[i], se.y[i], bars && i < se.sigma.size() ? se.sigma[i] : 0.0});
         s << datablock(name, rows);
         const std::string lt = "lt " + std::to_string(k + 1);
-        plot += (k ? ", " : "") + name + " using 1:2 with linespoints " + lt + " title " + quote(se.name);
+        // Many points: a marker on every n-th only, so the markers still tell the series apart.
+        const size_t n = se.x.size();
+        const std::string pi = n > 24 ? " pi " + std::to_string((n + 11) / 12) : "";
+        // Error bars first, so the series' markers sit on top of them.
         if (bars)
-            plot += ", " + name + " using 1:2:3 with yerrorbars " + lt + " dt 1 pt 0 lw 1.5 notitle";
+            plot += std::string(k ? ", " : "") + name + " using 1:2:3 with yerrorbars " + lt + " dt 1 ps 0 lw 1.5 notitle";
+        plot += (k || bars ? ", " : "") + name + " using 1:2 with linespoints " + lt + pi + " title " + quote(se.name);
     }
     s << plot << "\n";
     return s.str();

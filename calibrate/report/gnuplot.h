@@ -35,6 +35,9 @@ std::string render(const std::string &body, int width, int height, Format format
 // scaled by CSS (width 100 %, aspect kept).
 std::string inline_svg(const std::string &svg, const std::string &prefix);
 
+// "reset" and the style again (not the line types, which reset keeps): starts a multiplot panel.
+std::string panel_reset();
+
 // A gnuplot string literal of `text` (single-quoted; a quote doubled).
 std::string quote(const std::string &text);
 
@@ -58,7 +61,7 @@ struct Series {
     std::vector<double> sigma; // empty, or one per point: error bars +- sigma
 };
 
-// Commands of a whole line plot (axes, key outside the frame on the right, one line type per
+// Commands of a whole line plot (axes, key above the frame, one line type per
 // series, error bars where given). `log_y` uses a logarithmic y axis (positive data).
 std::string line_plot(const std::string &title, const std::string &xlabel, const std::string &ylabel,
                       const std::vector<Series> &series, bool log_y = false, const std::string &block = "$s");

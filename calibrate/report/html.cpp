@@ -138,7 +138,14 @@ Report build_report(const ReportInputs &in)
             fact(s, "calibrated", "by zoomcal " + html_escape(r.version.empty() ? "(version not recorded)" : r.version) +
                                       (r.source.empty() ? "" : " from <code>" + html_escape(r.source) + "</code>"));
         fact(s, "image size", std::to_string(r.width) + " x " + std::to_string(r.height) + " px");
-        fact(s, "sigma0", g(r.sigma0, 4) + " px");
+        bool weighted = false;
+        if (in.observations)
+            for (const auto &o : *in.observations)
+                weighted = weighted || o.sigma > 0;
+        fact(s, "sigma0",
+             g(r.sigma0, 4) + (!in.observations ? " (px for unweighted observations; no unit when they carry a sigma)"
+                               : weighted      ? " (no unit: relative to the observations' a priori sigma)"
+                                               : " px (unweighted observations)"));
         fact(s, "rms", g(r.rms, 4) + " px (sqrt of the mean of vx^2 + vy^2)");
         fact(s, "redundancy",
              (r.redundancy >= 0 ? std::to_string(r.redundancy) : std::string("n/a")) +

@@ -16,7 +16,7 @@ Ticks nice_ticks(double lo, double hi, int max_ticks)
     if (lo > hi)
         std::swap(lo, hi);
     if (hi - lo <= 1e-12 * std::max(std::fabs(lo), std::fabs(hi))) {
-        const double w = lo == 0 ? 1 : 0.1 * std::fabs(lo);
+        const double w = lo == 0 ? 1 : 0.01 * std::fabs(lo);
         lo -= w;
         hi += w;
     }
@@ -25,20 +25,28 @@ Ticks nice_ticks(double lo, double hi, int max_ticks)
     double power = std::pow(10.0, std::floor(std::log10(raw)));
     static const double mantissas[] = {1, 2, 5, 10};
     Ticks t;
-    for (int pass = 0; pass < 2; pass++) {
+    bool found = false;
+    // A range across 0 needs at least two intervals whatever the step: allowed after a decade.
+    for (int pass = 0; pass < 40 && !found; pass++, power *= 10) {
+        const int limit = pass >= 2 ? std::max(max_ticks, 2) : max_ticks;
         for (double m : mantissas) {
             const double step = m * power;
-            const double a = std::floor(lo / step + 1e-9) * step, b = std::ceil(hi / step - 1e-9) * step;
-            if ((b - a) / step <= max_ticks + 1e-9) {
+            double a = std::floor(lo / step + 1e-9) * step, b = std::ceil(hi / step - 1e-9) * step;
+            if (a > lo) // rounding of a large offset: never leave data outside
+                a -= step;
+            if (b < hi)
+                b += step;
+            if ((b - a) / step <= limit + 1e-6) {
                 t.step = step;
                 t.lo = a;
                 t.hi = b;
-                pass = 2;
+                found = true;
                 break;
             }
         }
-        power *= 10; // rounding pushed every mantissa over: try the next decade
     }
+    if (!found)
+        throw InputError("plot axis: no tick step found for the range");
     const int e = int(std::floor(std::log10(t.step) + 1e-9));
     t.decimals = e >= 0 ? 0 : std::min(15, -e);
     const int n = int(std::lround((t.hi - t.lo) / t.step));
@@ -54,6 +62,14 @@ Ticks nice_ticks(double lo, double hi, int max_ticks)
 std::string tick_label(double value, int decimals)
 {
     char buf[64];
+    if (decimals > 5) {
+        // Small steps: an integer times 10^-decimals ("15e-9"), not a row of zeros.
+        const long long k = std::llround(value * std::pow(10.0, decimals));
+        if (k == 0)
+            return "0";
+        std::snprintf(buf, sizeof buf, "%llde-%d", k, decimals);
+        return buf;
+    }
     std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
     std::string s = buf;
     if (s.find_first_not_of("-0.") == std::string::npos)

@@ -15,12 +15,13 @@ struct Ticks {
     std::vector<double> values; // lo, lo + step, ..., hi (2..max_ticks + 1 values)
 };
 
-// Ticks for data in [lo, hi] (any order; equal values are widened to +-10 % of their magnitude,
+// Ticks for data in [lo, hi] (any order; equal values are widened to +-1 % of their magnitude,
 // or +-1 around 0), with at most `max_ticks` intervals (>= 1; about max_ticks / 2 at least).
 // Throws zc::InputError for a non-finite bound or max_ticks < 1.
 Ticks nice_ticks(double lo, double hi, int max_ticks = 6);
 
-// A tick label: `value` with `decimals` decimals, "-0" written "0". Units are the caller's.
+// A tick label: `value` with `decimals` decimals, "-0" written "0"; with more than 5 decimals
+// an integer times a power of ten ("15e-9"). Units are the caller's.
 std::string tick_label(double value, int decimals);
 
 } // namespace zc::report

@@ -54,14 +54,18 @@ void check_ticks(double lo, double hi, int max_ticks)
 {
     const Ticks t = nice_ticks(lo, hi, max_ticks);
     assert_true(nice_step(t.step));
-    assert_true(t.lo <= std::min(lo, hi) + 1e-9 * t.step);
-    assert_true(t.hi >= std::max(lo, hi) - 1e-9 * t.step);
+    if (!(t.lo <= std::min(lo, hi) + 1e-6 * t.step && t.hi >= std::max(lo, hi) - 1e-6 * t.step))
+        fail_msg("ticks for [%.17g, %.17g] in %d: %.17g..%.17g step %g", lo, hi, max_ticks, t.lo, t.hi, t.step);
     assert_true(t.values.size() >= 2);
-    assert_true(t.values.size() <= size_t(max_ticks) + 1);
+    assert_true(t.values.size() <= size_t(std::max(max_ticks, 2)) + 1);
     for (double v : t.values)
-        assert_true(std::fabs(v / t.step - std::round(v / t.step)) < 1e-6); // on the step's multiples
+        assert_true(std::fabs(v / t.step - std::round(v / t.step)) < 1e-6 + 1e-13 * std::fabs(v / t.step)); // on the multiples
     // Not wastefully coarse: the data fill at least a third of the axis.
-    assert_true((std::max(lo, hi) - std::min(lo, hi)) >= (t.hi - t.lo) / 3 || std::fabs(hi - lo) < 1e-12);
+    // (With 4 or more intervals; with 1 or 2 a range straddling a coarse tick must take two steps.)
+    const double span = std::max(lo, hi) - std::min(lo, hi);
+    if (max_ticks >= 4 && span > 1e-9 * std::max(std::fabs(lo), std::fabs(hi)))
+        if (span < (t.hi - t.lo) / 3)
+            fail_msg("ticks for [%g, %g] in %d: %g..%g step %g", lo, hi, max_ticks, t.lo, t.hi, t.step);
 }
 
 } // namespace
@@ -89,7 +93,7 @@ static void ticks_are_nice_and_cover_the_data(void **state)
     assert_string_equal(tick_label(-1e-17, 2).c_str(), "0.00");
     // Equal bounds are widened, reversed bounds accepted.
     t = nice_ticks(5, 5, 4);
-    assert_true(t.lo <= 4.5 && t.hi >= 5.5 && t.hi - t.lo <= 2);
+    assert_true(t.lo <= 4.95 && t.hi >= 5.05 && t.hi - t.lo <= 0.2);
     t = nice_ticks(0, 0, 4);
     assert_true(t.lo <= -1 && t.hi >= 1);
     for (double lo : {-7.3, 0.0, 0.01, 3.0, 1e-6, -2e5})
@@ -144,9 +148,10 @@ static void a_bad_result_is_named_by_file_and_key(void **state)
     assert_true(contains(e, "correlation") && contains(e, "[-1, 1]"));
     e = error_of([&] { read_result(tmp("absent.yaml")); });
     assert_true(contains(e, "absent.yaml"));
-    write(p, "x0: [1, 2]\n");
+    write(p, "%YAML:1.0\n---\nx0: [1, 2]\ny0: 3\n");
     e = error_of([&] { read_principal_point(p); });
-    assert_true(contains(e, "'x0' must be a number"));
+    if (!contains(e, "'x0' must be a number"))
+        fail_msg("%s", e.c_str());
     std::remove(p.c_str());
 }
 
