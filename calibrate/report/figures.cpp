@@ -163,7 +163,7 @@ FigureSpec residual_vectors(const Result &r, const std::vector<Observation> &obs
           << num(-0.09 * H) << " left front\n";
         s << "set label 2 " << quote("blunders: " + std::to_string(bl.size())) << " at " << num(0.96 * W) << ","
           << num(-0.09 * H) << " right front\n";
-        s << "plot $v" << tag << " using 1:2:3:4 with vectors head size screen 0.006,25 filled lw 1.2 lc rgb '#0072B2'";
+        s << "plot $v" << tag << " using 1:2:3:4 with vectors head size screen 0.006,25 filled lw 1.2 lc rgb '#0072B2' dt 1";
         if (!bl.empty())
             s << ", $b" << tag << " using 1:2 with points pt 2 ps 1.6 lw 2 lc rgb '#D55E00'";
         s << "\n";
@@ -390,7 +390,7 @@ FigureSpec distortion_maps(const Result &r, bool split)
         s << "\nunset clabel\nset pm3d at b\nunset surface\n";
         s << "splot $g" << tag << " using 1:2:3 with pm3d nocontours notitle, "
           << "$g" << tag << " using 1:2:3 with lines nosurface lc rgb '#333333' lw 1 notitle, "
-          << "$a" << tag << " using 1:2:(0):3:4:(0) with vectors head size screen 0.006,25 filled lc rgb '#0072B2' lw 1.2 "
+          << "$a" << tag << " using 1:2:(0):3:4:(0) with vectors head size screen 0.006,25 filled lc rgb '#0072B2' lw 1.2 dt 1 "
              "nocontours notitle\n";
     }
     s << "unset multiplot\n";
@@ -917,14 +917,14 @@ FigureSpec principal_point_figure(const adjust::PrincipalPoint &fit, const adjus
     s << "set title 'the tracks and their lines over the image'\n";
     s << "set key outside bottom center horizontal samplen 2 spacing 1 font ',11'\n";
     s << "set palette defined (0 '#9ecae1', 1 '#08306b')\nunset colorbox\n";
-    s << "plot $lf using 1:2:3:4 with vectors nohead lc rgb '#999999' lw 0.8 title 'fitted lines', "
+    s << "plot $lf using 1:2:3:4 with vectors nohead lc rgb '#999999' lw 0.8 dt 1 title 'fitted lines', "
       << "$tr using 1:2:3 with points pt 7 ps 0.35 lc palette title 'points (dark: later steps)', "
       << "$pp using 1:2 with points pt 3 ps 2.5 lw 2 lc rgb '#D55E00' title 'principal point'\n";
     s << panel_reset() << "" << data << "set size ratio -1\n";
     s << axis("x", c(0) - h, c(0) + h, "x (px)", 4) << axis("y", c(1) - h, c(1) + h, "y (px)", 4);
     s << "set title " << quote("around the principal point (±" + short_num(h) + " px)") << "\n";
     s << "set key outside right center vertical Left reverse samplen 2 font ',11'\n";
-    s << "plot $lz using 1:2:3:4 with vectors nohead lc rgb '#bbbbbb' lw 0.8 title 'lines', "
+    s << "plot $lz using 1:2:3:4 with vectors nohead lc rgb '#bbbbbb' lw 0.8 dt 1 title 'lines', "
       << "$pp using 1:2 with points pt 1 ps 1.5 lw 1.5 lc rgb '#000000' title 'x0, y0', "
       << "$e1 using 1:2 with lines lt 1 lw 2.5 title '1 σ ellipse', $e3 using 1:2 with lines lt 2 lw 2.5 title '3 σ ellipse'\n";
     s << "unset multiplot\n";
