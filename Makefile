@@ -40,9 +40,10 @@ PKG_CONFIG ?= pkg-config
 # build set (DEPS_BUILD); `make test`, `make bench`, `make cross` and `make fuzz` install all of them;
 # `make deps` installs all of them too.
 DEPS_BUILD_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libgpiod-dev libv4l-dev \
-	libpng-dev libjpeg62-turbo-dev
+	libpng-dev libjpeg62-turbo-dev gnuplot-nox
 DEPS_TEST_PACKAGES := libcmocka-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
-	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev libmrcal-dev
+	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev libmrcal-dev \
+	chromium
 DEPS_PACKAGES := $(DEPS_BUILD_PACKAGES) $(DEPS_TEST_PACKAGES)
 
 ifeq ($(NODEPS),1)
