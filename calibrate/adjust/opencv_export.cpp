@@ -1,5 +1,6 @@
 #include "adjust/opencv_export.h"
 
+#include <cfloat>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 
@@ -38,6 +39,8 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
             b(2 * k + 1) = v - cy - fy * yn;
         }
     m.distortion = A.colPivHouseholderQr().solve(b);
+    if (!m.distortion.allFinite())
+        throw InputError("OpenCV export: the distortion fit is not finite");
     Eigen::VectorXd res = A * m.distortion - b;
     m.grid_points = n;
     double sum = 0, worst = 0;
@@ -61,6 +64,224 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
         cv::Rodrigues(R, rv);
         m.rvecs.emplace_back(rv[0], rv[1], rv[2]);
         m.tvecs.push_back(-Rcv * f.T);
+    }
+    return m;
+}
+
+namespace {
+
+cv::Matx33d to_cv(const Eigen::Matrix3d &K)
+{
+    cv::Matx33d out;
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            out(r, c) = K(r, c);
+    return out;
+}
+
+std::vector<double> to_vec(const Eigen::VectorXd &v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+// The views in OpenCV's frame: world points and observed (u, v), double and float.
+struct CvViews {
+    std::vector<std::vector<cv::Point3d>> X;
+    std::vector<std::vector<cv::Point2d>> uv;
+    std::vector<std::vector<cv::Point3f>> Xf;
+    std::vector<std::vector<cv::Point2f>> uvf;
+};
+
+CvViews views_of(const Problem &problem, ImageSize size)
+{
+    CvViews v;
+    for (const Image &im : problem.images) {
+        v.X.emplace_back();
+        v.uv.emplace_back();
+        v.Xf.emplace_back();
+        v.uvf.emplace_back();
+        for (const ImagePoint &p : im.points) {
+            v.X.back().emplace_back(p.X(0), p.X(1), p.X(2));
+            v.uv.back().emplace_back(p.x(0), (size.height - 1) - p.x(1));
+            v.Xf.back().emplace_back(float(p.X(0)), float(p.X(1)), float(p.X(2)));
+            v.uvf.back().emplace_back(float(p.x(0)), float((size.height - 1) - p.x(1)));
+        }
+    }
+    return v;
+}
+
+// rms and per-view rms of `m` over the views, with cv::projectPoints in double.
+void measure(const CvViews &v, OpenCvModel &m)
+{
+    const cv::Matx33d K = to_cv(m.camera_matrix);
+    const std::vector<double> D = to_vec(m.distortion);
+    double sum = 0;
+    int n = 0;
+    m.rms_view.clear();
+    for (size_t j = 0; j < v.X.size(); j++) {
+        std::vector<cv::Point2d> proj;
+        cv::Vec3d rv(m.rvecs[j](0), m.rvecs[j](1), m.rvecs[j](2)), tv(m.tvecs[j](0), m.tvecs[j](1), m.tvecs[j](2));
+        cv::projectPoints(v.X[j], rv, tv, K, D, proj);
+        double s = 0;
+        for (size_t k = 0; k < proj.size(); k++) {
+            const cv::Point2d e = proj[k] - v.uv[j][k];
+            s += e.dot(e);
+        }
+        m.rms_view.push_back(proj.empty() ? 0 : std::sqrt(s / double(proj.size())));
+        sum += s;
+        n += int(proj.size());
+    }
+    m.points = n;
+    m.rms = n ? std::sqrt(sum / n) : 0;
+}
+
+// The export against zoomcal's own fit: at the observed points (each with its own poses) and
+// over the image (zoomcal's rays of a grid of pixels through the export's K and D).
+void compare(const Problem &problem, const Parameters &params, const CvViews &v, ImageSize size, OpenCvModel &m)
+{
+    const cv::Matx33d K = to_cv(m.camera_matrix);
+    const std::vector<double> D = to_vec(m.distortion);
+    const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (size_t j = 0; j < v.X.size(); j++) {
+        const zc_pose pose = to_zc(params.poses[j]);
+        std::vector<cv::Point2d> proj;
+        cv::Vec3d rv(m.rvecs[j](0), m.rvecs[j](1), m.rvecs[j](2)), tv(m.tvecs[j](0), m.tvecs[j](1), m.tvecs[j](2));
+        cv::projectPoints(v.X[j], rv, tv, K, D, proj);
+        for (size_t k = 0; k < proj.size(); k++) {
+            zc_real X[3] = {v.X[j][k].x, v.X[j][k].y, v.X[j][k].z}, x, y;
+            if (zc_project(&in, &pose, X, &x, &y) != ZC_OK)
+                continue;
+            const double e = cv::norm(proj[k] - cv::Point2d(x, (size.height - 1) - y));
+            sum += e * e;
+            worst = std::max(worst, e);
+            n++;
+        }
+    }
+    m.vs_zoomcal_rms = n ? std::sqrt(sum / n) : 0;
+    m.vs_zoomcal_max = worst;
+    const int grid = 33;
+    std::vector<cv::Point3d> rays;
+    std::vector<cv::Point2d> pixels;
+    const Intrinsics &p = params.intrinsics;
+    for (int i = 0; i < grid; i++)
+        for (int k = 0; k < grid; k++) {
+            const double x = (size.width - 1) * double(i) / (grid - 1);
+            const double y = (size.height - 1) * double(k) / (grid - 1);
+            zc_real xu, yu;
+            if (zc_undistort_point(&in, x, y, &xu, &yu) != ZC_OK)
+                continue;
+            rays.emplace_back((xu - p(X0)) / p(FX), (p(Y0) - yu) / p(FY), 1.0);
+            pixels.emplace_back(x, (size.height - 1) - y);
+        }
+    std::vector<cv::Point2d> proj;
+    cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, proj);
+    sum = worst = 0;
+    for (size_t k = 0; k < proj.size(); k++) {
+        const double e = cv::norm(proj[k] - pixels[k]);
+        sum += e * e;
+        worst = std::max(worst, e);
+    }
+    m.image_rms = proj.empty() ? 0 : std::sqrt(sum / double(proj.size()));
+    m.image_max = worst;
+}
+
+// One cv::calibrateCamera run from `start` with `flags`; the result measured.
+OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &start, int flags, int ncoef)
+{
+    OpenCvModel m = start;
+    cv::Mat K(3, 3, CV_64F), D(1, ncoef, CV_64F, cv::Scalar(0));
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            K.at<double>(r, c) = start.camera_matrix(r, c);
+    for (int k = 0; k < std::min<int>(ncoef, int(start.distortion.size())); k++)
+        D.at<double>(0, k) = start.distortion(k);
+    std::vector<cv::Mat> rv, tv;
+    try {
+        cv::calibrateCamera(v.Xf, v.uvf, cv::Size(size.width, size.height), K, D, rv, tv, flags,
+                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, DBL_EPSILON));
+    } catch (const cv::Exception &e) {
+        throw InputError("OpenCV export: cv::calibrateCamera refused the observations: " + e.msg);
+    }
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            m.camera_matrix(r, c) = K.at<double>(r, c);
+    m.distortion.resize(ncoef);
+    for (int k = 0; k < ncoef; k++)
+        m.distortion(k) = D.at<double>(0, k);
+    for (size_t j = 0; j < rv.size(); j++) {
+        m.rvecs[j] = Eigen::Vector3d(rv[j].at<double>(0), rv[j].at<double>(1), rv[j].at<double>(2));
+        m.tvecs[j] = Eigen::Vector3d(tv[j].at<double>(0), tv[j].at<double>(1), tv[j].at<double>(2));
+    }
+    if (!m.camera_matrix.allFinite() || !m.distortion.allFinite())
+        throw InputError("OpenCV export: cv::calibrateCamera returned non-finite values");
+    m.adjusted = true;
+    m.flags = flags;
+    measure(v, m);
+    return m;
+}
+
+} // namespace
+
+OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, const FixedMask &fixed, ImageSize size)
+{
+    if (size.width <= 0 || size.height <= 0)
+        throw InputError("OpenCV export: the image size is unknown");
+    OpenCvModel start = to_opencv(params, problem.r0, size);
+    const CvViews v = views_of(problem, size);
+    measure(v, start);
+    const double start_rms = start.rms;
+    const Intrinsics &p = params.intrinsics;
+    int flags = cv::CALIB_USE_INTRINSIC_GUESS;
+    if (fixed.intrinsics(X0) && fixed.intrinsics(Y0))
+        flags |= cv::CALIB_FIX_PRINCIPAL_POINT;
+    if (fixed.intrinsics(FX) && fixed.intrinsics(FY))
+        flags |= cv::CALIB_FIX_FOCAL_LENGTH;
+    bool no_radial = true, no_tangential = true;
+    for (int k : {A1, A2, A3})
+        no_radial = no_radial && fixed.intrinsics(k) && p(k) == 0;
+    for (int k : {P1, P2})
+        no_tangential = no_tangential && fixed.intrinsics(k) && p(k) == 0;
+    if (no_radial) {
+        flags |= cv::CALIB_FIX_K1 | cv::CALIB_FIX_K2 | cv::CALIB_FIX_K3;
+        start.distortion(0) = start.distortion(1) = start.distortion(4) = 0;
+    }
+    if (no_tangential) {
+        flags |= cv::CALIB_ZERO_TANGENT_DIST;
+        start.distortion(2) = start.distortion(3) = 0;
+    }
+    OpenCvModel m = run_calibrate(v, size, start, flags, 5);
+    m.start_rms = start_rms;
+    compare(problem, params, v, size, m);
+    // How far a model is from zoomcal's fit: at the observed points, and over the whole image
+    // (where outside the observed region both models extrapolate).
+    auto distance = [](const OpenCvModel &c) { return std::max(c.vs_zoomcal_rms, c.image_rms); };
+    char buf[400];
+    if (distance(m) > OpenCvModel::kFollowPx && !no_radial) {
+        OpenCvModel r = run_calibrate(v, size, m, flags | cv::CALIB_RATIONAL_MODEL, 8);
+        r.start_rms = start_rms;
+        compare(problem, params, v, size, r);
+        if (distance(r) < 0.9 * distance(m)) {
+            std::snprintf(buf, sizeof buf,
+                          "OpenCV's 5 coefficients follow zoomcal's fit to %.3g px rms at the points, %.3g px over "
+                          "the image; the rational model (8) to %.3g and %.3g px: exported",
+                          m.vs_zoomcal_rms, m.image_rms, r.vs_zoomcal_rms, r.image_rms);
+            r.note = buf;
+            m = r;
+        } else {
+            std::snprintf(buf, sizeof buf,
+                          "the rational model (8) follows no better (%.3g px rms at the points, %.3g over the image) "
+                          "than the 5 coefficients: they are exported",
+                          r.vs_zoomcal_rms, r.image_rms);
+            m.note = buf;
+        }
+    }
+    m.follows = distance(m) <= OpenCvModel::kFollowPx;
+    if (!m.follows) {
+        std::snprintf(buf, sizeof buf,
+                      "%s%sOpenCV's model cannot represent this lens as zoomcal's fit does to %.2g px: %.3g px rms "
+                      "(max %.3g) at the observed points, %.3g px rms (max %.3g) over the image",
+                      m.note.c_str(), m.note.empty() ? "" : "; ", OpenCvModel::kFollowPx, m.vs_zoomcal_rms,
+                      m.vs_zoomcal_max, m.image_rms, m.image_max);
+        m.note = buf;
     }
     return m;
 }

@@ -1,12 +1,21 @@
-// The adjustment's result in OpenCV's conventions (conventions.md, "Interoperating"):
-// pixel origin top-left with v down, camera looking along +z, so
-//   R_cv = diag(1, -1, -1) R,  t_cv = -R_cv T,  cx = x0,  cy = (H - 1) - y0,
-// rvec = Rodrigues(R_cv). OpenCV's distortion maps ideal to observed, ours observed to ideal:
-// they are different functions, so k1, k2, p1, p2, k3 are fitted by linear least squares
-// (OpenCV's model is linear in them) over a grid of observed pixels covering the image, with
-// fx, fy, cx, cy kept equal to ours. The fit's residual (px) is reported with it.
+// The adjustment's result in OpenCV's model and conventions.
+//
+// Frames: OpenCV's pixel origin is the top-left pixel's centre with v down and its camera
+// looks along +z, so R_cv = diag(1, -1, -1) R, t_cv = -R_cv T (mm), rvec = Rodrigues(R_cv),
+// cx = x0, cy = (H - 1) - y0, and an observed o-xy pixel (x, y) is (u, v) = (x, (H - 1) - y).
+//
+// OpenCV's distortion maps ideal to observed, ours observed to ideal: they are different
+// functions, so converting one into the other is only a starting point. to_opencv() gives
+// that conversion (k1, k2, p1, p2, k3 by linear least squares over a grid of observed
+// pixels covering the image, K and the poses converted exactly). adjust_opencv() is the
+// export: OpenCV's own model adjusted (cv::calibrateCamera, CALIB_USE_INTRINSIC_GUESS from
+// the converted values, the points converted to OpenCV's frame) to the same observations,
+// with 5 coefficients, or the rational model's 8 where the 5 cannot follow zoomcal's fit to
+// OpenCvModel::kFollowPx (rms, at the observed points and over the image) and the 8 follow
+// it better by more than 10 %.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "adjust/initial.h"
@@ -14,16 +23,47 @@
 namespace zc::adjust {
 
 struct OpenCvModel {
-    Eigen::Matrix3d camera_matrix = Eigen::Matrix3d::Identity();       // [fx 0 cx; 0 fy cy; 0 0 1]
-    Eigen::Matrix<double, 5, 1> distortion = Eigen::Matrix<double, 5, 1>::Zero(); // k1 k2 p1 p2 k3
-    std::vector<Eigen::Vector3d> rvecs, tvecs; // per image; tvec in mm
-    double fit_rms = 0, fit_max = 0;           // px, over the grid
+    static constexpr double kFollowPx = 0.02; // the export must follow zoomcal's fit this closely
+
+    Eigen::Matrix3d camera_matrix = Eigen::Matrix3d::Identity(); // [fx 0 cx; 0 fy cy; 0 0 1], px
+    // k1 k2 p1 p2 k3 (plumb_bob, LENSMODEL_OPENCV5) or k1 k2 p1 p2 k3 k4 k5 k6 (rational).
+    Eigen::VectorXd distortion = Eigen::VectorXd::Zero(5);
+    std::vector<Eigen::Vector3d> rvecs, tvecs; // per image, in the problem's order; tvec in mm
+
+    // The conversion (to_opencv): the residual of the linear distortion fit over the grid, px.
+    double fit_rms = 0, fit_max = 0;
     int grid_points = 0;
+
+    // The re-adjustment (adjust_opencv); 0 / empty after to_opencv alone.
+    bool adjusted = false;
+    int flags = 0;                       // cv::calibrateCamera flags used
+    double rms = 0;                      // sqrt(mean over points of du^2 + dv^2), projectPoints, px
+    std::vector<double> rms_view;        // the same per image
+    int points = 0;                      // observed points fitted
+    double start_rms = 0;                // the converted values' rms over the same points, px
+    // The export's projections of the observed points (own poses) against zoomcal's (its
+    // poses): rms and max of the distance, px.
+    double vs_zoomcal_rms = 0, vs_zoomcal_max = 0;
+    // Over the image: zoomcal's ray of each pixel of a grid covering the image, projected
+    // through the export's K and D; distance to that pixel (includes the K difference), px.
+    double image_rms = 0, image_max = 0;
+    bool follows = true;                 // vs_zoomcal_rms and image_rms <= kFollowPx
+    std::string note;                    // why the rational model, or why it does not follow
+
+    bool rational() const { return distortion.size() == 8; }
 };
 
 // Converts `params` (with r0, over an image of `size`, which must be positive) to OpenCV's
-// model. `grid` x `grid` observed pixels span the image. Throws InputError when the
-// distortion cannot be undone somewhere on the grid.
+// model (5 coefficients). `grid` x `grid` observed pixels span the image. Throws InputError
+// when the distortion cannot be undone somewhere on the grid.
 OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int grid = 41);
+
+// The export: OpenCV's model adjusted to `problem`'s observations (unweighted, as OpenCV's
+// calibration is), starting from to_opencv(params). `fixed` maps to OpenCV's flags where OpenCV
+// has them: x0 and y0 fixed -> CALIB_FIX_PRINCIPAL_POINT, fx and fy -> CALIB_FIX_FOCAL_LENGTH,
+// a1..a3 fixed at 0 -> k1..k6 fixed at 0, p1 and p2 at 0 -> CALIB_ZERO_TANGENT_DIST. `params` is
+// zoomcal's adjusted result (compared against). `size` must be the real image size. Throws
+// InputError when the conversion does (above) or OpenCV refuses the data (its message).
+OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, const FixedMask &fixed, ImageSize size);
 
 } // namespace zc::adjust

@@ -1,18 +1,32 @@
-// RESULT.yaml of `zoomcal calibrate`, written with cv::FileStorage (so OpenCV reads it):
+// RESULT.yaml of `zoomcal calibrate`, written with cv::FileStorage (so OpenCV reads it), for
+// people first:
 //
-//   source, converged, iterations, image_width, image_height, r0
-//   intrinsics {x0 y0 a1 a2 a3 p1 p2 p3 fx fy}        paper units (px, conventions.md)
+//   zoomcal_version, source, converged, iterations
+//   image_width, image_height, image_size_known (0: the observations' extent, no OpenCV
+//   export), r0
+//   intrinsics {x0 y0 a1 a2 a3 p1 p2 p3 fx fy}         paper units (px; a_i dimensionless; p1, p2
+//                                                      1/px; p3 1/px^2)
 //   intrinsics_sigma {same keys}                       0 for fixed parameters
 //   fixed [names]
-//   sigma0, rms (OpenCV's: sqrt(mean over points of vx^2 + vy^2), px), equations, unknowns,
-//   redundancy, relative_redundancy
-//   parameters [names of the free parameters], correlation (matrix over them)
-//   images [{name, Tx Ty Tz (mm), alpha beta gamma (deg), sigma_* likewise, rms, points}]
-//   residuals [{image, point, line, vx, vy, redundancy_x, redundancy_y, w_x, w_y}]
-//   removed_blunders [{image, point, line, w, vx, vy}]
-//   opencv {camera_matrix, distortion_coefficients (k1 k2 p1 p2 k3), image_width,
-//           image_height, rvecs (m x 3), tvecs (m x 3, mm), distortion_fit_rms_px,
-//           distortion_fit_max_px}
+//   intrinsics_free [names], intrinsics_correlation    (matrix over the free intrinsics)
+//   sigma0, sigmas_given (1: the observations' sigmas weighted them), rms (OpenCV's:
+//   sqrt(mean over points of vx^2 + vy^2), px), points, equations, unknowns, redundancy,
+//   relative_redundancy
+//   snooping {enabled, family_wise, alpha, tests, critical, rounds, removed,
+//             moved_in_sigmas {free intrinsics: (after - before) / sigma after}}
+//   warnings [text]                                    fits not to be believed (calibrate --help)
+//   images [{name, Tx Ty Tz (mm), alpha beta gamma (deg), sigma_* likewise, rms (px), points}]
+//   residuals [{image (index into images), point, line, vx, vy, redundancy_x, redundancy_y,
+//               w_x, w_y}]                             px; written as floats (7 digits)
+//   removed_blunders [{image (index into images), point, line, w, vx, vy, round}]
+//   only with full covariance: parameters [names of all free parameters], correlation
+//   opencv {camera_matrix, distortion_model (plumb_bob | rational_polynomial),
+//           distortion_coefficients (1 x 5: k1 k2 p1 p2 k3, or 1 x 8 with k4 k5 k6), image_width,
+//           image_height, avg_reprojection_error (px), per_view_reprojection_errors (m x 1),
+//           extrinsic_parameters (m x 6: rvec, tvec in mm, OpenCV's frame), flags (of
+//           cv::calibrateCamera), points, start_rms (the converted values'), vs_zoomcal_rms,
+//           vs_zoomcal_max, over_image_rms, over_image_max, follows, note}
+//           (adjust/opencv_export.h); absent when the image size is not known.
 #pragma once
 
 #include <opencv2/core/persistence.hpp>
@@ -26,18 +40,37 @@ namespace zc {
 
 struct CalibrationReport {
     std::string source;
-    adjust::Problem problem; // as adjusted (blunders removed)
+    adjust::Problem problem; // as adjusted (blunders removed), images in the original order
     adjust::Result result;
     std::vector<adjust::RemovedPoint> removed;
     adjust::FixedMask fixed;
     adjust::ImageSize size;
-    adjust::OpenCvModel opencv;
+    bool size_known = false;
+    bool sigmas_given = false;
+    // Data snooping (snooping.enabled false: --no-snooping).
+    bool snooping_enabled = true;
+    bool family_wise = true;
+    double alpha = 0, critical = 0;
+    int tests = 0, rounds = 0;
+    adjust::Intrinsics moved_in_sigmas = adjust::Intrinsics::Zero(); // 0 for fixed ones
+    std::vector<std::string> warnings;
+    adjust::OpenCvModel opencv; // written when opencv.adjusted
 };
 
 // Opens `path` for writing YAML with cv::FileStorage; InputError naming it when it cannot.
 cv::FileStorage open_yaml_for_writing(const std::string &path);
 
-// Writes the report; InputError naming the path when it cannot be written.
+// The report as YAML text (cv::FileStorage in memory). The dense correlation matrix of every
+// free parameter is written when report.result.statistics.correlation is not empty.
+std::string format_result_yaml(const CalibrationReport &report);
+
+// Writes the report atomically and durably (io/output_file.h: temporary sibling, fsync,
+// rename), so a failed write leaves a previous file byte-identical. InputError naming the
+// path when it cannot be written (disk full, file-size limit, missing folder).
 void write_result_yaml(const std::string &path, const CalibrationReport &report);
+
+// Where a result that is not to replace `path` is written instead: RESULT.yaml with tag
+// "unconverged" -> RESULT.unconverged.yaml (the extension .yaml/.yml replaced, else appended).
+std::string beside_path(const std::string &path, const std::string &tag);
 
 } // namespace zc

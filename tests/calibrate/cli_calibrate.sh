@@ -15,7 +15,7 @@ expect() { # expect CODE PATTERN CMD...
 }
 expect 0 "wrote" "$zc" simulate --report none --images 4 --out-dir "$d/sim" --write-observations "$d/obs.csv"
 expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o "$d/r.yaml"
-for key in sigma0 rms correlation residuals removed_blunders camera_matrix distortion_coefficients rvecs; do
+for key in sigma0 rms correlation residuals removed_blunders camera_matrix distortion_coefficients extrinsic_parameters; do
   grep -q "$key" "$d/r.yaml" || fail "RESULT.yaml has no $key"
 done
 # A non-finite coordinate on line 5.

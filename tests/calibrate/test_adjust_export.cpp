@@ -1,10 +1,17 @@
-// The OpenCV-convention export: cv::projectPoints with the exported camera matrix, fitted
-// distortion and rvec/tvec reproduces zoomcal's projection (lib's zc_project) of the same
-// world points, converted to OpenCV's pixel rows v = (H-1) - y, within the reported fit.
+// The OpenCV-convention export. The conversion (to_opencv): cv::projectPoints with the
+// exported camera matrix, fitted distortion and rvec/tvec reproduces zoomcal's projection
+// (lib's zc_project) of the same world points, converted to OpenCV's pixel rows
+// v = (H-1) - y, within the reported fit. The re-adjustment (adjust_opencv): OpenCV's model
+// fitted to the observations themselves, as good as cv::calibrateCamera's own calibration of
+// them, following zoomcal's fit, with the rational model where the 5 coefficients cannot.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <opencv2/calib3d.hpp>
 
+#include <random>
+
+#include "adjust/adjustment.h"
 #include "adjust/opencv_export.h"
 #include "simulate/scenarios.h"
 
@@ -81,11 +88,94 @@ static void exported_model_reproduces_the_projection_with_distortion(void **stat
     check_export(1e-3, 2e-6, 0.25, 0.05);
 }
 
+// OpenCV's own calibration of the same observations (converted to its frame), from a rough
+// start (the target is not planar, so OpenCV needs one): its rms, px.
+static double opencv_own_rms(const Problem &p, int height, int width, double f, bool rational)
+{
+    std::vector<std::vector<cv::Point3f>> X;
+    std::vector<std::vector<cv::Point2f>> uv;
+    for (const auto &im : p.images) {
+        X.emplace_back();
+        uv.emplace_back();
+        for (const auto &pt : im.points) {
+            X.back().emplace_back(float(pt.X(0)), float(pt.X(1)), float(pt.X(2)));
+            uv.back().emplace_back(float(pt.x(0)), float((height - 1) - pt.x(1)));
+        }
+    }
+    cv::Mat K = (cv::Mat_<double>(3, 3) << f * 1.02, 0, (width - 1) / 2.0, 0, f * 1.02, (height - 1) / 2.0, 0, 0, 1);
+    cv::Mat D = cv::Mat::zeros(1, rational ? 8 : 5, CV_64F);
+    std::vector<cv::Mat> rv, tv;
+    return cv::calibrateCamera(X, uv, cv::Size(width, height), K, D, rv, tv,
+                               cv::CALIB_USE_INTRINSIC_GUESS | (rational ? cv::CALIB_RATIONAL_MODEL : 0),
+                               cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
+}
+
+struct Readjusted {
+    OpenCvModel m;
+    double own_rms;
+};
+
+static Readjusted readjust(double a1, double sigma)
+{
+    simulate::Scenario s = simulate::scenario("case-II", 6);
+    s.camera.intrinsics(A1) = a1;
+    s.camera.intrinsics(A2) = -0.2 * a1;
+    s.camera.intrinsics(P1) = 2e-6;
+    s.camera.intrinsics(P2) = -1e-6;
+    std::mt19937_64 rng(3);
+    Problem p = simulate::observe(s.target, s.camera, s.poses, sigma, false, rng);
+    p.r0 = s.camera.r0;
+    Parameters truth;
+    truth.intrinsics = s.camera.intrinsics;
+    truth.poses = s.poses;
+    Options opt;
+    opt.fixed.intrinsics(P3) = true;
+    const FixedMask fixed = opt.fixed;
+    const Parameters params = adjust::adjust(p, truth, opt).parameters; // zoomcal's own fit
+    const ImageSize size{s.camera.width, s.camera.height};
+    Readjusted r{adjust_opencv(p, params, fixed, size), 0};
+    r.own_rms = opencv_own_rms(p, size.height, size.width, s.camera.intrinsics(FX), r.m.rational());
+    std::printf("a1 %.g, sigma %.2g: %s, rms %.5f px (converted %.5f, cv::calibrateCamera's own %.5f); from "
+                "zoomcal's %.4f px rms, max %.4f; over the image %.4f rms, max %.4f\n",
+                a1, sigma, r.m.rational() ? "rational" : "5 coefficients", r.m.rms, r.m.start_rms, r.own_rms,
+                r.m.vs_zoomcal_rms, r.m.vs_zoomcal_max, r.m.image_rms, r.m.image_max);
+    return r;
+}
+
+static void readjusted_export_fits_as_well_as_opencv_itself(void **state)
+{
+    (void)state;
+    // ~2 px of distortion at the corners, 0.2 px noise: the conversion alone is off by
+    // tenths of a pixel; the re-adjusted model is OpenCV's own least-squares optimum of the
+    // same points (it starts nearer than cv::calibrateCamera's own run does), so its rms is
+    // within 1 % of calibrateCamera's, and it follows zoomcal's fit within 0.02 px.
+    Readjusted r = readjust(1e-3, 0.2);
+    assert_true(r.m.adjusted && !r.m.rational() && r.m.follows);
+    assert_true(r.m.rms <= 1.01 * r.own_rms);
+    assert_true(r.m.rms < r.m.start_rms);
+    assert_true(r.m.vs_zoomcal_rms <= OpenCvModel::kFollowPx);
+    assert_int_equal(r.m.rms_view.size(), 6);
+}
+
+static void strong_distortion_needs_the_rational_model(void **state)
+{
+    (void)state;
+    // ~20 px of distortion at the corners, noise-free: OpenCV's 5 coefficients cannot follow
+    // our observed->ideal polynomial's inverse to 0.02 px, so the rational model is chosen and
+    // reported; again as good as OpenCV's own rational calibration.
+    Readjusted r = readjust(1e-2, 0.0);
+    assert_true(r.m.rational());
+    assert_non_null(std::strstr(r.m.note.c_str(), "rational"));
+    assert_true(r.m.rms <= 1.01 * r.own_rms + 1e-4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(exported_model_reproduces_the_projection_without_distortion),
         cmocka_unit_test(exported_model_reproduces_the_projection_with_distortion),
+        cmocka_unit_test(readjusted_export_fits_as_well_as_opencv_itself),
+        cmocka_unit_test(strong_distortion_needs_the_rational_model),
     };
     return cmocka_run_group_tests_name("calibrate/adjust_export", tests, NULL, NULL);
 }

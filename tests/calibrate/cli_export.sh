@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# End-to-end checks of calibrate's RESULT.yaml and `zoomcal export` through the real binary:
+# atomic writes (/dev/full, a 40 KB file-size limit), a result that did not converge never
+# replacing a previous one, and every export read back by the peer's own library.
+set -uo pipefail
+zc=$(realpath "$1")
+here=$(cd "$(dirname "$0")" && pwd)
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+fail() { echo "cli_export: FAIL: $*"; exit 1; }
+expect() { # expect CODE PATTERN CMD...
+  local code=$1 pat=$2; shift 2
+  "$@" >"$d/out" 2>&1; local rc=$?
+  [ "$rc" -eq "$code" ] || { cat "$d/out"; fail "'$*' exited $rc, expected $code"; }
+  grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
+}
+
+# ---- RESULT.yaml written atomically (issue 17)
+expect 0 "wrote" "$zc" simulate --report none --images 25 --out-dir "$d/sim" --write-observations "$d/obs.csv"
+expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o "$d/r.yaml"
+cp "$d/r.yaml" "$d/r.keep"
+expect 1 "/dev/full" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o /dev/full
+# A 40 KB file-size limit (ulimit -f counts 1024-byte blocks): the write fails, exit 1 naming
+# the file, and the previous RESULT.yaml (larger than 40 KB) stays byte-identical.
+[ "$(stat -c %s "$d/r.yaml")" -gt 40960 ] || fail "RESULT.yaml is too small for the 40 KB test"
+( ulimit -f 40; "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o "$d/r.yaml" ) >"$d/out" 2>&1
+rc=$?
+[ "$rc" -eq 1 ] || { cat "$d/out"; fail "calibrate under a 40 KB limit exited $rc, expected 1"; }
+grep -q "r.yaml" "$d/out" || { cat "$d/out"; fail "the write error does not name the file"; }
+cmp -s "$d/r.yaml" "$d/r.keep" || fail "a failed write changed the previous RESULT.yaml"
+ls -a "$d" | grep -q '\.tmp\.' && fail "a failed write left a temporary file"
+# Not converged (one iteration only): exit 1, written beside, the previous result untouched.
+expect 1 "did not converge" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 --max-iterations 1 \
+  -o "$d/r.yaml"
+cmp -s "$d/r.yaml" "$d/r.keep" || fail "a result that did not converge replaced RESULT.yaml"
+grep -q "converged: 0" "$d/r.unconverged.yaml" || fail "no r.unconverged.yaml"
+expect 2 "max-iterations" "$zc" calibrate --observations "$d/obs.csv" --max-iterations 0 -o "$d/x.yaml"
+
+
+# ---- zoomcal export, each file read back by its peer's own library (Debian's python3 with
+# python3-opencv, python3-yaml, python3-mrcal).
+py=/usr/bin/python3
+"$py" -c 'import cv2, yaml, mrcal' 2>/dev/null || fail "python3-opencv, python3-yaml or python3-mrcal missing (make deps)"
+exports() { # exports OBS RESULT PREFIX
+  expect 0 "wrote" "$zc" export "$2" --format opencv -o "$3.opencv.yaml"
+  expect 0 "wrote" "$zc" export "$2" --format ros --camera-name zc_cam -o "$3.ros.yaml"
+  expect 0 "wrote" "$zc" export "$2" --format mrcal -o "$3.cameramodel"
+  "$py" "$here/export_check.py" "$1" "$2" "$3.opencv.yaml" "$3.ros.yaml" "$3.cameramodel" >"$d/check" 2>&1 ||
+    { cat "$d/check"; fail "export_check.py on $2"; }
+  grep FIGURE "$d/check" | sed "s|^|cli_export: $(basename "$3"): |"
+}
+exports "$d/obs.csv" "$d/r.yaml" "$d/sim"
+# Reading back: calibrate --initial from the OpenCV and the ROS export reaches the same fit.
+for f in opencv.yaml ros.yaml; do
+  expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --initial "$d/sim.$f" -o "$d/init.yaml"
+  "$py" - "$d/r.yaml" "$d/init.yaml" <<'PY' || fail "calibrate --initial $f differs"
+import sys, cv2
+a, b = (cv2.FileStorage(p, cv2.FILE_STORAGE_READ) for p in sys.argv[1:3])
+for k in ("fx", "fy", "x0", "y0"):
+    va, vb = a.getNode("intrinsics").getNode(k).real(), b.getNode("intrinsics").getNode(k).real()
+    s = a.getNode("intrinsics_sigma").getNode(k).real()
+    assert abs(va - vb) <= 1e-3 * s, (k, va, vb, s)
+PY
+done
+expect 1 "differs from --image-size" "$zc" calibrate --observations "$d/obs.csv" --initial "$d/sim.opencv.yaml" --image-size 640x480 \
+  -o "$d/x.yaml"
+# Usage and input errors.
+expect 2 "format" "$zc" export "$d/r.yaml" --format nope -o "$d/x"
+expect 2 "missing RESULT.yaml" "$zc" export --format ros -o "$d/x"
+expect 2 "camera-name" "$zc" export "$d/r.yaml" --format ros --camera-name "a b" -o "$d/x"
+expect 1 "missing.yaml" "$zc" export "$d/missing.yaml" --format ros -o "$d/x"
+# Without --image-size: a loud warning, no OpenCV block, and export refuses naming the reason.
+expect 0 "WARNING: no --image-size" "$zc" calibrate --observations "$d/obs.csv" -o "$d/nosize.yaml"
+expect 1 "image size was unknown" "$zc" export "$d/nosize.yaml" --format opencv -o "$d/x"
+cp "$d/sim.ros.yaml" "$d/ros.keep"
+expect 1 "/dev/full" "$zc" export "$d/r.yaml" --format ros -o /dev/full
+( ulimit -f 0; "$zc" export "$d/r.yaml" --format ros -o "$d/sim.ros.yaml" ) >"$d/out" 2>&1
+[ $? -eq 1 ] || { cat "$d/out"; fail "export under a file-size limit did not exit 1"; }
+cmp -s "$d/sim.ros.yaml" "$d/ros.keep" || fail "a failed export changed the previous file"
+
+# ---- the real acircles images (OpenCV's asymmetric circle grid, 25 views of 640 x 512)
+real="${ZC_SHARED_DIR:-}/data/real/acircles-640x512"
+if [ -n "${ZC_SHARED_DIR:-}" ] && [ -f "$real/left01.jpg" ]; then
+  expect 0 "acircles" "$zc" target acircles --rows 11 --cols 4 --spacing 20 -o "$d/ac.yaml"
+  expect 0 "" "$zc" detect "$real"/left*.jpg --target "$d/ac.yaml" -o "$d/ac.csv"
+  expect 0 "converged" "$zc" calibrate --observations "$d/ac.csv" --image-size 640x512 -o "$d/ac.result.yaml"
+  grep "OpenCV export" "$d/out" | sed 's/^/cli_export: acircles: /'
+  exports "$d/ac.csv" "$d/ac.result.yaml" "$d/acircles"
+else
+  echo "cli_export: SKIP the real acircles images: \$ZC_SHARED_DIR/data/real/acircles-640x512 not present"
+fi
+
+echo "cli_export: all checks passed"
