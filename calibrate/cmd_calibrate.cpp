@@ -63,7 +63,8 @@ const char *const kHelp =
     "  or fx/fy outside [0.5, 2].\n"
     "\n"
     "The OpenCV export in RESULT.yaml (key opencv) is OpenCV's own model adjusted to the\n"
-    "same observations (cv::calibrateCamera from the converted values; 5 coefficients, or\n"
+    "same observations (cv::calibrateCamera's least squares, from the converted values; 5\n"
+    "coefficients, or\n"
     "the rational model's 8 where the 5 do not follow zoomcal's fit to 0.02 px), with its\n"
     "rms and its distance from zoomcal's fit. `zoomcal export` writes it for OpenCV, ROS\n"
     "and mrcal.\n"
@@ -261,9 +262,11 @@ int run(int argc, char **argv)
     if (rep.opencv.adjusted) {
         const auto &c = rep.opencv;
         std::printf("OpenCV export (%s, re-adjusted to the same %d points): rms %.4g px (from %.4g px converted); "
-                    "%.3g px rms (max %.3g) from zoomcal's projections, over the %dx%d image %.3g px rms (max %.3g)\n",
+                    "%.3g px rms (max %.3g) from zoomcal's projections; over the %dx%d image %.3g px rms (max %.3g) "
+                    "with K aligned, %.3g px rms (max %.3g) without\n",
                     c.rational() ? "rational, 8 coefficients" : "5 coefficients", c.points, c.rms, c.start_rms,
-                    c.vs_zoomcal_rms, c.vs_zoomcal_max, size.width, size.height, c.image_rms, c.image_max);
+                    c.vs_zoomcal_rms, c.vs_zoomcal_max, size.width, size.height, c.image_rms, c.image_max,
+                    c.raw_image_rms, c.raw_image_max);
         if (!c.note.empty())
             std::fprintf(stderr, "zoomcal calibrate: %s: %s\n", c.follows ? "note" : "warning", c.note.c_str());
     } else if (!size_known) {

@@ -180,41 +180,184 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
         sum += e * e;
         worst = std::max(worst, e);
     }
-    m.image_rms = proj.empty() ? 0 : std::sqrt(sum / double(proj.size()));
+    m.raw_image_rms = proj.empty() ? 0 : std::sqrt(sum / double(proj.size()));
+    m.raw_image_max = worst;
+    // The same with the export's K re-aligned to zoomcal's rays (the lens's shape alone): the
+    // export's ray of each pixel (its undistortion) against zoomcal's, after the per-axis
+    // scale and offset (a change of fx, fy, cx, cy) that fits them best; residual in px.
+    std::vector<cv::Point2d> cv_rays;
+    cv::undistortPoints(pixels, cv_rays, K, D, cv::noArray(), cv::noArray(),
+                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-14));
+    const size_t n_r = rays.size();
+    Eigen::MatrixXd Ax(n_r, 2), Ay(n_r, 2);
+    Eigen::VectorXd bx(n_r), by(n_r);
+    for (size_t k = 0; k < n_r; k++) {
+        Ax.row(long(k)) << rays[k].x, 1;
+        Ay.row(long(k)) << rays[k].y, 1;
+        bx(long(k)) = cv_rays[k].x;
+        by(long(k)) = cv_rays[k].y;
+    }
+    const Eigen::Vector2d sx = Ax.colPivHouseholderQr().solve(bx), sy = Ay.colPivHouseholderQr().solve(by);
+    const Eigen::VectorXd ex = (Ax * sx - bx) * m.camera_matrix(0, 0), ey = (Ay * sy - by) * m.camera_matrix(1, 1);
+    sum = worst = 0;
+    for (size_t k = 0; k < n_r; k++) {
+        const double e = std::hypot(ex(long(k)), ey(long(k)));
+        if (!std::isfinite(e)) {
+            worst = HUGE_VAL;
+            continue;
+        }
+        sum += e * e;
+        worst = std::max(worst, e);
+    }
+    m.image_rms = n_r ? std::sqrt(sum / double(n_r)) : 0;
     m.image_max = worst;
 }
 
-// One cv::calibrateCamera run from `start` with `flags`; the result measured.
+// OpenCV's model adjusted to the views from `start` (its K, D and poses) with `flags`'
+// meaning (cv::calibrateCamera's CALIB_FIX_PRINCIPAL_POINT, CALIB_FIX_FOCAL_LENGTH,
+// CALIB_FIX_K1..K3, CALIB_ZERO_TANGENT_DIST, CALIB_RATIONAL_MODEL): the same least squares as
+// cv::calibrateCamera (unweighted reprojection error, the Jacobians of cv::projectPoints), by
+// Levenberg-Marquardt with the poses eliminated per view (Schur complement), so a step costs
+// O(points) and one small solve instead of an SVD of every parameter at once.
 OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &start, int flags, int ncoef)
 {
+    (void)size;
     OpenCvModel m = start;
-    cv::Mat K(3, 3, CV_64F), D(1, ncoef, CV_64F, cv::Scalar(0));
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            K.at<double>(r, c) = start.camera_matrix(r, c);
+    m.distortion = Eigen::VectorXd::Zero(ncoef);
     for (int k = 0; k < std::min<int>(ncoef, int(start.distortion.size())); k++)
-        D.at<double>(0, k) = start.distortion(k);
-    std::vector<cv::Mat> rv, tv;
-    try {
-        cv::calibrateCamera(v.Xf, v.uvf, cv::Size(size.width, size.height), K, D, rv, tv, flags,
-                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, DBL_EPSILON));
-    } catch (const cv::Exception &e) {
-        throw InputError("OpenCV export: cv::calibrateCamera refused the observations: " + e.msg);
+        m.distortion(k) = start.distortion(k);
+    const int ni = 4 + ncoef; // fx fy cx cy, then the coefficients
+    std::vector<bool> fixed(size_t(ni), false);
+    if (flags & cv::CALIB_FIX_FOCAL_LENGTH)
+        fixed[0] = fixed[1] = true;
+    if (flags & cv::CALIB_FIX_PRINCIPAL_POINT)
+        fixed[2] = fixed[3] = true;
+    if (flags & cv::CALIB_FIX_K1)
+        fixed[4] = true;
+    if (flags & cv::CALIB_FIX_K2)
+        fixed[5] = true;
+    if (flags & cv::CALIB_ZERO_TANGENT_DIST)
+        fixed[6] = fixed[7] = true;
+    if (flags & cv::CALIB_FIX_K3)
+        fixed[8] = true;
+    if (ncoef == 8 && (flags & cv::CALIB_FIX_K1) && (flags & cv::CALIB_FIX_K2) && (flags & cv::CALIB_FIX_K3))
+        fixed[9] = fixed[10] = fixed[11] = true;
+    for (int k = 0; k < ni; k++)
+        if (fixed[size_t(k)] && k >= 4)
+            m.distortion(k - 4) = 0;
+    // The parameter vector: intrinsics, then rvec, tvec per view.
+    Eigen::VectorXd in(ni);
+    in << m.camera_matrix(0, 0), m.camera_matrix(1, 1), m.camera_matrix(0, 2), m.camera_matrix(1, 2), m.distortion;
+    std::vector<Eigen::Matrix<double, 6, 1>> pose(v.X.size());
+    for (size_t j = 0; j < pose.size(); j++)
+        pose[j] << m.rvecs[j], m.tvecs[j];
+    // Residuals and (optionally) Jacobians of one view: e = projection - observed.
+    auto view = [&](size_t j, const Eigen::VectorXd &p, const Eigen::Matrix<double, 6, 1> &ps, Eigen::VectorXd &e,
+                    Eigen::MatrixXd *Ji, Eigen::MatrixXd *Je) {
+        cv::Matx33d K(p(0), 0, p(2), 0, p(1), p(3), 0, 0, 1);
+        std::vector<double> D(p.data() + 4, p.data() + ni);
+        cv::Vec3d rv(ps(0), ps(1), ps(2)), tv(ps(3), ps(4), ps(5));
+        std::vector<cv::Point2d> proj;
+        cv::Mat J;
+        if (Ji)
+            cv::projectPoints(v.X[j], rv, tv, K, D, proj, J);
+        else
+            cv::projectPoints(v.X[j], rv, tv, K, D, proj);
+        const long n = long(proj.size());
+        e.resize(2 * n);
+        for (long k = 0; k < n; k++) {
+            e(2 * k) = proj[size_t(k)].x - v.uv[j][size_t(k)].x;
+            e(2 * k + 1) = proj[size_t(k)].y - v.uv[j][size_t(k)].y;
+        }
+        if (Ji) {
+            // J columns: rvec (3), tvec (3), fx fy (2), cx cy (2), distortion (ncoef).
+            Ji->resize(2 * n, ni);
+            Je->resize(2 * n, 6);
+            for (long r = 0; r < 2 * n; r++) {
+                const double *row = J.ptr<double>(int(r));
+                for (int c = 0; c < 6; c++)
+                    (*Je)(r, c) = row[c];
+                for (int c = 0; c < ni; c++)
+                    (*Ji)(r, c) = fixed[size_t(c)] ? 0 : row[6 + c];
+            }
+        }
+    };
+    auto cost_of = [&](const Eigen::VectorXd &p, const std::vector<Eigen::Matrix<double, 6, 1>> &ps) {
+        double c = 0;
+        Eigen::VectorXd e;
+        for (size_t j = 0; j < ps.size(); j++) {
+            view(j, p, ps[j], e, nullptr, nullptr);
+            c += e.squaredNorm();
+        }
+        return c;
+    };
+    double cost = cost_of(in, pose), lambda = 1e-3;
+    const size_t m_views = pose.size();
+    for (int it = 0; it < 200 && std::isfinite(cost); it++) {
+        Eigen::MatrixXd U = Eigen::MatrixXd::Zero(ni, ni);
+        Eigen::VectorXd bi = Eigen::VectorXd::Zero(ni);
+        std::vector<Eigen::Matrix<double, 6, 6>> V(m_views);
+        std::vector<Eigen::MatrixXd> W(m_views);
+        std::vector<Eigen::Matrix<double, 6, 1>> be(m_views);
+        for (size_t j = 0; j < m_views; j++) {
+            Eigen::VectorXd e;
+            Eigen::MatrixXd Ji, Je;
+            view(j, in, pose[j], e, &Ji, &Je);
+            U += Ji.transpose() * Ji;
+            bi -= Ji.transpose() * e;
+            V[j] = Je.transpose() * Je;
+            W[j] = Ji.transpose() * Je;
+            be[j] = -Je.transpose() * e;
+        }
+        for (int k = 0; k < ni; k++)
+            if (fixed[size_t(k)])
+                U(k, k) = 1;
+        bool accepted = false;
+        for (int tries = 0; tries < 20 && !accepted; tries++) {
+            Eigen::MatrixXd S = U;
+            S.diagonal() *= 1 + lambda;
+            Eigen::VectorXd rhs = bi;
+            std::vector<Eigen::Matrix<double, 6, 6>> Vinv(m_views);
+            for (size_t j = 0; j < m_views; j++) {
+                Eigen::Matrix<double, 6, 6> Vd = V[j];
+                Vd.diagonal() *= 1 + lambda;
+                Vd.diagonal().array() += 1e-12;
+                Vinv[j] = Vd.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+                S -= W[j] * Vinv[j] * W[j].transpose();
+                rhs -= W[j] * Vinv[j] * be[j];
+            }
+            const Eigen::VectorXd di = S.ldlt().solve(rhs);
+            Eigen::VectorXd in2 = in + di;
+            std::vector<Eigen::Matrix<double, 6, 1>> pose2(m_views);
+            for (size_t j = 0; j < m_views; j++)
+                pose2[j] = pose[j] + Vinv[j] * (be[j] - W[j].transpose() * di);
+            const double c2 = di.allFinite() ? cost_of(in2, pose2) : HUGE_VAL;
+            if (c2 < cost) {
+                const double gain = cost - c2;
+                in = in2;
+                pose = pose2;
+                cost = c2;
+                lambda = std::max(lambda / 10, 1e-12);
+                accepted = true;
+                if (gain <= 1e-14 * cost + 1e-300)
+                    it = 1 << 20; // converged
+            } else {
+                lambda *= 10;
+            }
+        }
+        if (!accepted)
+            break; // no step reduces the cost: at the minimum to double precision
     }
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++)
-            m.camera_matrix(r, c) = K.at<double>(r, c);
-    m.distortion.resize(ncoef);
-    for (int k = 0; k < ncoef; k++)
-        m.distortion(k) = D.at<double>(0, k);
-    for (size_t j = 0; j < rv.size(); j++) {
-        m.rvecs[j] = Eigen::Vector3d(rv[j].at<double>(0), rv[j].at<double>(1), rv[j].at<double>(2));
-        m.tvecs[j] = Eigen::Vector3d(tv[j].at<double>(0), tv[j].at<double>(1), tv[j].at<double>(2));
+    m.camera_matrix << in(0), 0, in(2), 0, in(1), in(3), 0, 0, 1;
+    m.distortion = in.tail(ncoef);
+    for (size_t j = 0; j < m_views; j++) {
+        m.rvecs[j] = pose[j].head<3>();
+        m.tvecs[j] = pose[j].tail<3>();
     }
     if (!m.camera_matrix.allFinite() || !m.distortion.allFinite())
-        throw InputError("OpenCV export: cv::calibrateCamera returned non-finite values");
+        throw InputError("OpenCV export: the adjustment of OpenCV's model did not give finite values");
     m.adjusted = true;
-    m.flags = flags;
+    m.flags = flags | (ncoef == 8 ? cv::CALIB_RATIONAL_MODEL : 0);
     measure(v, m);
     return m;
 }
@@ -262,7 +405,7 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
         if (distance(r) < 0.9 * distance(m)) {
             std::snprintf(buf, sizeof buf,
                           "OpenCV's 5 coefficients follow zoomcal's fit to %.3g px rms at the points, %.3g px over "
-                          "the image; the rational model (8) to %.3g and %.3g px: exported",
+                          "the image (K aligned); the rational model (8) to %.3g and %.3g px: exported",
                           m.vs_zoomcal_rms, m.image_rms, r.vs_zoomcal_rms, r.image_rms);
             r.note = buf;
             m = r;
@@ -278,7 +421,7 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
     if (!m.follows) {
         std::snprintf(buf, sizeof buf,
                       "%s%sOpenCV's model cannot represent this lens as zoomcal's fit does to %.2g px: %.3g px rms "
-                      "(max %.3g) at the observed points, %.3g px rms (max %.3g) over the image",
+                      "(max %.3g) at the observed points, %.3g px rms (max %.3g) over the image (K aligned)",
                       m.note.c_str(), m.note.empty() ? "" : "; ", OpenCvModel::kFollowPx, m.vs_zoomcal_rms,
                       m.vs_zoomcal_max, m.image_rms, m.image_max);
         m.note = buf;

@@ -8,8 +8,11 @@
 // functions, so converting one into the other is only a starting point. to_opencv() gives
 // that conversion (k1, k2, p1, p2, k3 by linear least squares over a grid of observed
 // pixels covering the image, K and the poses converted exactly). adjust_opencv() is the
-// export: OpenCV's own model adjusted (cv::calibrateCamera, CALIB_USE_INTRINSIC_GUESS from
-// the converted values, the points converted to OpenCV's frame) to the same observations,
+// export: OpenCV's own model adjusted to the same observations (converted to OpenCV's frame)
+// from the converted values: cv::calibrateCamera's least squares (unweighted reprojection
+// error, cv::projectPoints' model and Jacobians), solved by Levenberg-Marquardt with the
+// poses eliminated per view, as fast as zoomcal's own adjustment (calibrateCamera's own
+// solver takes an SVD of every parameter at once: seconds at 80 views),
 // with 5 coefficients, or the rational model's 8 where the 5 cannot follow zoomcal's fit to
 // OpenCvModel::kFollowPx (rms, at the observed points and over the image) and the 8 follow
 // it better by more than 10 %.
@@ -36,7 +39,7 @@ struct OpenCvModel {
 
     // The re-adjustment (adjust_opencv); 0 / empty after to_opencv alone.
     bool adjusted = false;
-    int flags = 0;                       // cv::calibrateCamera flags used
+    int flags = 0;                       // the cv::calibrateCamera flags of the same fit
     double rms = 0;                      // sqrt(mean over points of du^2 + dv^2), projectPoints, px
     std::vector<double> rms_view;        // the same per image
     int points = 0;                      // observed points fitted
@@ -44,9 +47,13 @@ struct OpenCvModel {
     // The export's projections of the observed points (own poses) against zoomcal's (its
     // poses): rms and max of the distance, px.
     double vs_zoomcal_rms = 0, vs_zoomcal_max = 0;
-    // Over the image: zoomcal's ray of each pixel of a grid covering the image, projected
-    // through the export's K and D; distance to that pixel (includes the K difference), px.
+    // Over the image (a grid of pixels covering it): the export's ray of each pixel against
+    // zoomcal's, after the per-axis scale and offset of the rays (a change of fx, fy, cx, cy)
+    // that aligns them best, i.e. the difference in the lens's shape, px. raw_*: zoomcal's ray
+    // projected through the export's K and D without the alignment (the K difference included:
+    // two fits of a planar target trade fx against the distance).
     double image_rms = 0, image_max = 0;
+    double raw_image_rms = 0, raw_image_max = 0;
     bool follows = true;                 // vs_zoomcal_rms and image_rms <= kFollowPx
     std::string note;                    // why the rational model, or why it does not follow
 
@@ -63,7 +70,7 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
 // has them: x0 and y0 fixed -> CALIB_FIX_PRINCIPAL_POINT, fx and fy -> CALIB_FIX_FOCAL_LENGTH,
 // a1..a3 fixed at 0 -> k1..k6 fixed at 0, p1 and p2 at 0 -> CALIB_ZERO_TANGENT_DIST. `params` is
 // zoomcal's adjusted result (compared against). `size` must be the real image size. Throws
-// InputError when the conversion does (above) or OpenCV refuses the data (its message).
+// InputError when the conversion does (above) or the fit is not finite.
 OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, const FixedMask &fixed, ImageSize size);
 
 } // namespace zc::adjust

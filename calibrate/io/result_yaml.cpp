@@ -164,6 +164,7 @@ std::string format_result_yaml(const CalibrationReport &rep)
         fs << "start_rms" << cvm.start_rms;
         fs << "vs_zoomcal_rms" << cvm.vs_zoomcal_rms << "vs_zoomcal_max" << cvm.vs_zoomcal_max;
         fs << "over_image_rms" << cvm.image_rms << "over_image_max" << cvm.image_max;
+        fs << "over_image_unaligned_rms" << cvm.raw_image_rms << "over_image_unaligned_max" << cvm.raw_image_max;
         fs << "follows" << int(cvm.follows) << "note" << cvm.note;
         fs << "}";
     }

@@ -25,7 +25,8 @@
 //           image_height, avg_reprojection_error (px), per_view_reprojection_errors (m x 1),
 //           extrinsic_parameters (m x 6: rvec, tvec in mm, OpenCV's frame), flags (of
 //           cv::calibrateCamera), points, start_rms (the converted values'), vs_zoomcal_rms,
-//           vs_zoomcal_max, over_image_rms, over_image_max, follows, note}
+//           vs_zoomcal_max, over_image_rms, over_image_max (K aligned), over_image_unaligned_rms,
+//           over_image_unaligned_max, follows, note}
 //           (adjust/opencv_export.h); absent when the image size is not known.
 #pragma once
 

@@ -32,7 +32,9 @@ static void critical_value_follows_sidak(void **)
     const double c = family_wise_critical(0.001, 23040);
     std::printf("critical value, alpha 0.001 over 23040 tests: %.4f\n", c);
     assert_true(std::fabs(c - 5.4763) < 1e-3);
-    assert_true(std::erfc(c / std::sqrt(2.0)) * 23040 < 0.0010001);
+    // The family-wise rate of n independent tests at that value is alpha.
+    const double per_test = std::erfc(c / std::sqrt(2.0));
+    assert_true(std::fabs(-std::expm1(23040 * std::log1p(-per_test)) - 0.001) < 1e-8);
     bool threw = false;
     try {
         family_wise_critical(0, 10);
