@@ -15,6 +15,9 @@ expect() { # expect CODE PATTERN CMD...
   grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
 }
 
+py=/usr/bin/python3
+"$py" -c 'import cv2, yaml, mrcal' 2>/dev/null || fail "python3-opencv, python3-yaml or python3-mrcal missing (make deps)"
+
 # ---- RESULT.yaml written atomically (issue 17)
 expect 0 "wrote" "$zc" simulate --report none --images 25 --out-dir "$d/sim" --write-observations "$d/obs.csv"
 expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o "$d/r.yaml"
@@ -37,10 +40,39 @@ grep -q "converged: 0" "$d/r.unconverged.yaml" || fail "no r.unconverged.yaml"
 expect 2 "max-iterations" "$zc" calibrate --observations "$d/obs.csv" --max-iterations 0 -o "$d/x.yaml"
 
 
+# ---- data snooping options, warnings and --strict (issue 16)
+grep -q "critical:" "$d/r.yaml" && grep -q "family_wise: 1" "$d/r.yaml" || fail "RESULT.yaml does not record the critical value"
+expect 0 "critical value .* (family-wise alpha 0.001 over" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 \
+  -o "$d/x.yaml"
+for bad in -1 0 nan inf; do
+  expect 2 "critical" "$zc" calibrate --observations "$d/obs.csv" --critical "$bad" -o "$d/x.yaml"
+done
+expect 2 "alpha" "$zc" calibrate --observations "$d/obs.csv" --alpha 1.5 -o "$d/x.yaml"
+# The observations' sigmas claimed 10 times too small: sigma0 ~ 10, a warning; --strict: exit 1,
+# RESULT.yaml left alone, the result beside it as .rejected.yaml.
+awk -F, 'NR>1{$8=0.02}1' OFS=, "$d/obs.csv" >"$d/small.csv"
+expect 0 "warning: sigma0 = .* times too small" "$zc" calibrate --observations "$d/small.csv" --image-size 700x700 \
+  -o "$d/small.yaml"
+grep -q "times too small" "$d/small.yaml" || fail "the warning is not recorded in RESULT.yaml"
+expect 1 "strict" "$zc" calibrate --observations "$d/small.csv" --image-size 700x700 --strict -o "$d/r.yaml"
+cmp -s "$d/r.yaml" "$d/r.keep" || fail "a --strict rejection replaced RESULT.yaml"
+[ -f "$d/r.rejected.yaml" ] || fail "no r.rejected.yaml"
+# --full-covariance adds the dense matrix; without it only the intrinsics' correlations.
+grep -q "^parameters:" "$d/r.yaml" && fail "the dense correlation matrix without --full-covariance"
+expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 --full-covariance -o "$d/full.yaml"
+grep -q "^parameters:" "$d/full.yaml" || fail "no dense correlation matrix with --full-covariance"
+"$py" - "$d/full.yaml" <<'PY' || fail "RESULT.yaml is not readable by cv2.FileStorage"
+import sys, cv2
+fs = cv2.FileStorage(sys.argv[1], cv2.FILE_STORAGE_READ)
+assert fs.getNode("intrinsics_correlation").mat().shape[0] == fs.getNode("intrinsics_free").size()
+r = fs.getNode("residuals").at(0)
+names = fs.getNode("images")
+assert names.at(int(r.getNode("image").real())).getNode("name").string() == "img1"
+assert fs.getNode("correlation").mat().shape[0] == fs.getNode("parameters").size()
+PY
+
 # ---- zoomcal export, each file read back by its peer's own library (Debian's python3 with
 # python3-opencv, python3-yaml, python3-mrcal).
-py=/usr/bin/python3
-"$py" -c 'import cv2, yaml, mrcal' 2>/dev/null || fail "python3-opencv, python3-yaml or python3-mrcal missing (make deps)"
 exports() { # exports OBS RESULT PREFIX
   expect 0 "wrote" "$zc" export "$2" --format opencv -o "$3.opencv.yaml"
   expect 0 "wrote" "$zc" export "$2" --format ros --camera-name zc_cam -o "$3.ros.yaml"
