@@ -40,7 +40,7 @@ PKG_CONFIG ?= pkg-config
 DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
 	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
 	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev \
-	libmrcal-dev python3-opencv python3-yaml python3-mrcal python3-jsonschema liblensfun-dev
+	libmrcal-dev python3-opencv python3-yaml python3-mrcal
 
 ifeq ($(NODEPS),1)
 DEPS :=
