@@ -1,4 +1,5 @@
 // zoomcal detect IMAGE... --target TARGET.yaml -o OBS.csv [--overlay DIR]
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <sys/stat.h>
@@ -10,7 +11,7 @@
 namespace {
 
 const char *const kHelp =
-    "usage: zoomcal detect IMAGE... --target TARGET.yaml -o OBS.csv [--overlay DIR]\n"
+    "usage: zoomcal detect IMAGE... --target TARGET.yaml -o|--output OBS.csv [--overlay DIR]\n"
     "                      [--window N] [--no-refine] [--keep-going]\n\n"
     "Finds and identifies the target's control points in every image (paper section 5) and\n"
     "writes them as observations (image,point,X,Y,Z,x,y,sigma; pixels in o-xy: x = column,\n"
@@ -19,7 +20,8 @@ const char *const kHelp =
     "circle centres corrected for perspective; --no-refine keeps the raw detections.\n"
     "--overlay DIR writes DIR/<image>.overlay.png: identified (green), rejected (red),\n"
     "missing (yellow). An image without the target is an error (exit 1) unless --keep-going,\n"
-    "which reports it and goes on. $ZC_DETECT_VERBOSE set: every rejected point's reason.\n";
+    "which reports it and goes on. $ZC_DETECT_VERBOSE set: every rejected point's reason.\n"
+    "OBS.csv records the images' size (\"# image_size: WxH\") for calibrate, grid and table.\n";
 
 std::string base_name(const std::string &path)
 {
@@ -29,7 +31,7 @@ std::string base_name(const std::string &path)
 
 int run_detect(int argc, char **argv)
 {
-    zc::cli::Args args(argc, argv, {"target", "o", "overlay", "window"}, {"no-refine", "keep-going"});
+    zc::cli::Args args(argc, argv, {"target", "output", "overlay", "window"}, {"no-refine", "keep-going"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;
@@ -37,7 +39,9 @@ int run_detect(int argc, char **argv)
     if (args.positional().empty())
         throw zc::UsageError("no IMAGE given");
     zc::Target target = zc::read_target(args.str("target"));
-    std::string out = args.str("o");
+    const std::string out = args.str("output", "");
+    if (out.empty())
+        throw zc::UsageError("missing -o OBS.csv");
     zc::DetectOptions opt;
     opt.refine = !args.flag("no-refine");
     long n = args.integer("window", 15);
@@ -52,9 +56,20 @@ int run_detect(int argc, char **argv)
     }
     std::vector<zc::Observation> all;
     int failed = 0;
+    int width = 0, height = 0; // the images' common size; -1 once two sizes differ
     for (const std::string &path : args.positional()) {
         try {
             cv::Mat img = zc::read_image(path);
+            if (width == 0) {
+                width = img.cols;
+                height = img.rows;
+            } else if (width > 0 && (img.cols != width || img.rows != height)) {
+                std::fprintf(stderr,
+                             "zoomcal detect: warning: %s is %dx%d, the images before it %dx%d: OBS.csv gets no "
+                             "image_size, give --image-size to calibrate/grid\n",
+                             path.c_str(), img.cols, img.rows, width, height);
+                width = height = -1;
+            }
             zc::Detection det = zc::detect_target(img, target, path, opt);
             std::fprintf(stderr, "zoomcal detect: %s: %zu points identified, %zu rejected, %zu missing\n",
                          path.c_str(), det.points.size(), det.rejected.size(), det.missing.size());
@@ -73,8 +88,8 @@ int run_detect(int argc, char **argv)
     }
     if (all.empty())
         throw zc::InputError("no control point found in any image");
-    zc::write_observations(out, all);
-    std::fprintf(stderr, "zoomcal detect: %zu observations -> %s%s\n", all.size(), out.c_str(),
+    zc::write_observations(out, all, std::max(width, 0), std::max(height, 0));
+    std::fprintf(stderr, "zoomcal detect: wrote %s: %zu observations%s\n", out.c_str(), all.size(),
                  failed ? (" (" + std::to_string(failed) + " images without the target)").c_str() : "");
     return 0;
 }

@@ -1,11 +1,11 @@
 // zoomcal grid: calibrate every zoom/focus setting of a capture manifest (paper section 6.2)
 // and write GRID.csv for `zoomcal table build`.
 #include <cstdio>
-#include <fstream>
 
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
+#include "io/output_file.h"
 #include "zoom/zoom_grid.h"
 
 namespace zc {
@@ -26,7 +26,8 @@ const char *const kHelp =
     "  --fix NAMES                intrinsics held fixed at every setting (default p3), or 'none'\n"
     "  --fix-principal-point X,Y  hold x0, y0 at X, Y (e.g. from zoomcal principal-point)\n"
     "  --r0 PX                    radius of zero radial distortion (default 200)\n"
-    "  --image-size WxH           image size (default: the observations' extent)\n"
+    "  --image-size WxH           image size (default: OBS.csv's image_size, written by detect;\n"
+    "                             else the observations' extent, with a warning)\n"
     "  --critical W               data-snooping critical value (default 3.29)\n";
 
 int run(int argc, char **argv)
@@ -59,7 +60,21 @@ int run(int argc, char **argv)
     opt.snooping.critical = args.real("critical", 3.29);
 
     const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");
-    const auto obs = read_observations(obs_path);
+    const ObservationSet set = read_observation_set(obs_path);
+    const auto &obs = set.observations;
+    if (!args.has("image-size")) {
+        if (set.image_width > 0) {
+            opt.size = {set.image_width, set.image_height};
+        } else {
+            std::fprintf(stderr,
+                         "zoomcal grid: warning: %s records no image size and --image-size is not given: the "
+                         "initial principal point is the centre of the observations' extent, not of the image\n",
+                         obs_path.c_str());
+        }
+    } else if (set.image_width > 0 && (set.image_width != opt.size.width || set.image_height != opt.size.height)) {
+        std::fprintf(stderr, "zoomcal grid: warning: --image-size %dx%d differs from %s's image_size %dx%d\n",
+                     opt.size.width, opt.size.height, obs_path.c_str(), set.image_width, set.image_height);
+    }
     const auto captures = zoom::parse_manifest(read_text_file(manifest_path), manifest_path);
     const zoom::GridResult grid = zoom::calibrate_grid(obs, obs_path, captures, manifest_path, opt);
 
@@ -71,13 +86,8 @@ int run(int argc, char **argv)
                     s.removed);
     for (const auto &f : grid.unobserved)
         std::printf("note: %s: no observations of %s\n", manifest_path.c_str(), f.c_str());
-    std::ofstream f(output, std::ios::binary | std::ios::trunc);
-    if (!f)
-        throw InputError(output + ": cannot open for writing");
-    f << zoom::format_grid_csv(grid, opt);
-    if (!f)
-        throw InputError(output + ": write error");
-    std::printf("wrote %s: %zu settings\n", output.c_str(), grid.settings.size());
+    io::write_file_atomic(output, zoom::format_grid_csv(grid, opt), true);
+    std::fprintf(stderr, "zoomcal grid: wrote %s: %zu settings\n", output.c_str(), grid.settings.size());
     return 0;
 }
 

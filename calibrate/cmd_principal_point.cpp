@@ -9,7 +9,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
-#include "io/result_yaml.h"
+#include "io/output_file.h"
 
 namespace zc {
 namespace {
@@ -47,7 +47,8 @@ int run(int argc, char **argv)
                 sx, pp.xy(1), sy, pp.covariance(0, 1) / (sx * sy), pp.sigma0);
     if (args.has("output")) {
         const std::string out = args.str("output");
-        cv::FileStorage fs = open_yaml_for_writing(out);
+        // Written in memory, then atomically: a failed write leaves a previous file alone.
+        cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
         cv::Mat cov = (cv::Mat_<double>(2, 2) << pp.covariance(0, 0), pp.covariance(0, 1), pp.covariance(1, 0),
                        pp.covariance(1, 1));
         fs << "source" << path << "x0" << pp.xy(0) << "y0" << pp.xy(1) << "sigma_x0" << sx << "sigma_y0" << sy
@@ -56,8 +57,8 @@ int run(int argc, char **argv)
             fs << "{:" << "point" << l.point << "samples" << l.samples << "extent" << l.extent << "distance"
                << l.distance << "}";
         fs << "]";
-        fs.release();
-        std::printf("wrote %s\n", out.c_str());
+        io::write_file_atomic(out, fs.releaseAndGetString());
+        std::fprintf(stderr, "zoomcal principal-point: wrote %s\n", out.c_str());
     }
     return 0;
 }

@@ -6,13 +6,16 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "adjust/initial.h"
+#include "io/observations.h"
+#include "io/output_file.h"
 #include "render/render.h"
 
 namespace {
 
 const char *const kHelp =
-    "usage: zoomcal render --target TARGET.yaml -o IMAGE.png [--truth OBS.csv]\n"
-    "         --size WxH --f FX[,FY] [--pp X0,Y0] [--r0 R0] [--radial A1,A2,A3]\n"
+    "usage: zoomcal render --target TARGET.yaml -o|--output IMAGE.png [--truth OBS.csv]\n"
+    "         --image-size WxH --f FX[,FY] [--pp X0,Y0] [--r0 R0] [--radial A1,A2,A3]\n"
     "         [--tangential P1,P2,P3]\n"
     "         (--position TX,TY,TZ --angles-deg ALPHA,BETA,GAMMA | --eye X,Y,Z --look-at X,Y,Z\n"
     "          [--up X,Y,Z] [--roll-deg R])\n"
@@ -25,7 +28,8 @@ const char *const kHelp =
     "shown up in the image, default 0,0,1). --lpf is the grabber's\n"
     "low-pass cutoff as a fraction of Nyquist (rings at edges); --jitter the per-row\n"
     "horizontal shift; --frames N > 1 averages N frames into a 16-bit PNG (mean * 256).\n"
-    "--truth writes every visible control point's true observed pixel (zoomcal CSV).\n";
+    "--truth writes every visible control point's true observed pixel (zoomcal CSV, with the\n"
+    "image size). --size WxH is the deprecated old name of --image-size.\n";
 
 std::vector<double> reals_n(const zc::cli::Args &a, const char *name, size_t n_min, size_t n_max)
 {
@@ -45,7 +49,7 @@ zc::Vec3 vec3(const zc::cli::Args &a, const char *name)
 int run_render(int argc, char **argv)
 {
     zc::cli::Args args(argc, argv,
-                       {"target", "o", "truth", "size", "f", "pp", "r0", "radial", "tangential", "position",
+                       {"target", "output", "truth", "image-size", "size", "f", "pp", "r0", "radial", "tangential", "position",
                         "angles-deg", "eye", "look-at", "roll-deg", "up", "supersample", "blur", "lpf", "jitter",
                         "noise", "frames", "seed", "black", "white", "background"});
     if (args.help()) {
@@ -55,9 +59,14 @@ int run_render(int argc, char **argv)
     args.no_positional();
     zc::Target target = zc::read_target(args.str("target"));
     zc::Camera cam;
-    std::string size = args.str("size");
-    if (std::sscanf(size.c_str(), "%dx%d", &cam.width, &cam.height) != 2)
-        throw zc::UsageError("option --size: expected WxH, e.g. 320x240");
+    if (args.has("size") && args.has("image-size"))
+        throw zc::UsageError("give --image-size only (--size is its deprecated old name)");
+    if (args.has("size"))
+        std::fprintf(stderr, "zoomcal render: note: --size is deprecated, use --image-size WxH\n");
+    const zc::adjust::ImageSize size = zc::adjust::parse_image_size(args.has("size") ? args.str("size")
+                                                                                      : args.str("image-size"));
+    cam.width = size.width;
+    cam.height = size.height;
     std::vector<double> f = reals_n(args, "f", 1, 2);
     cam.in.fx = f[0];
     cam.in.fy = f.size() > 1 ? f[1] : f[0];
@@ -101,20 +110,34 @@ int run_render(int argc, char **argv)
     opt.black = args.real("black", 20);
     opt.white = args.real("white", 220);
     opt.background = args.real("background", 110);
-    std::string out = args.str("o");
+    const std::string out = args.str("output", "");
+    if (out.empty())
+        throw zc::UsageError("missing -o IMAGE");
     cv::Mat img = zc::render(target, cam, opt);
-    bool written = false;
+    // Encoded in memory (the extension picks the format), then written atomically.
+    std::vector<uchar> bytes;
+    const size_t dot = out.find_last_of('.'), slash = out.find_last_of('/');
+    if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+        throw zc::UsageError("-o " + out + ": no image extension (.png, .pgm, .tif, ...)");
     try {
-        written = cv::imwrite(out, img);
+        if (!cv::imencode(out.substr(dot), img, bytes))
+            throw zc::InputError(out + ": cannot encode image as " + out.substr(dot));
     } catch (const cv::Exception &e) {
-        throw zc::InputError(out + ": cannot write image: " + e.err);
+        throw zc::InputError(out + ": cannot encode image as " + out.substr(dot) + ": " + e.err);
     }
-    if (!written)
-        throw zc::InputError(out + ": cannot write image (unknown extension or unwritable path)");
     std::vector<zc::Observation> truth = zc::ground_truth(target, cam, out);
-    if (args.has("truth"))
-        zc::write_observations(args.str("truth"), truth);
-    std::fprintf(stderr, "zoomcal render: %s (%dx%d, %s), %zu of %zu control points in view\n", out.c_str(),
+    // Both outputs staged, then committed together: a failure leaves both previous files alone.
+    zc::io::StagedOutput image_out(out);
+    image_out.write(std::string_view(reinterpret_cast<const char *>(bytes.data()), bytes.size()));
+    if (args.has("truth")) {
+        zc::io::StagedOutput truth_out(args.str("truth"));
+        truth_out.write(zc::format_observations(truth, cam.width, cam.height));
+        image_out.commit();
+        truth_out.commit();
+    } else {
+        image_out.commit();
+    }
+    std::fprintf(stderr, "zoomcal render: wrote %s (%dx%d, %s), %zu of %zu control points in view\n", out.c_str(),
                  cam.width, cam.height, opt.frames > 1 ? "16-bit" : "8-bit", truth.size(), target.points.size());
     return 0;
 }

@@ -55,8 +55,8 @@ int run_target(int argc, char **argv)
     std::string out = args.has("o") ? args.str("o") : args.str("output");
     zc::Target t = zc::make_target(kind, p);
     zc::write_target(out, t);
-    std::fprintf(stderr, "zoomcal target: %s with %zu control points -> %s\n", zc::kind_name(kind),
-                 t.points.size(), out.c_str());
+    std::fprintf(stderr, "zoomcal target: wrote %s: %s with %zu control points\n", out.c_str(), zc::kind_name(kind),
+                 t.points.size());
     return 0;
 }
 

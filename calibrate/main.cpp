@@ -1,11 +1,13 @@
 // zoomcal: the host tool. Dispatches to the registered subcommands (cli/command.h).
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
 
 #include "cli/command.h"
+#include "io/limits.h"
 #include "zoomcal/zoomcal.h"
 
 static void usage(FILE *out)
@@ -24,6 +26,9 @@ static void usage(FILE *out)
 
 int main(int argc, char **argv)
 {
+    // A write beyond the file-size limit (RLIMIT_FSIZE) then fails with EFBIG, which the output
+    // code reports as an error naming the file (exit 1), instead of killing the process.
+    std::signal(SIGXFSZ, SIG_IGN);
     if (argc < 2) {
         usage(stderr);
         return 2;
@@ -41,7 +46,9 @@ int main(int argc, char **argv)
         if (name != c.name)
             continue;
         try {
-            return c.run(argc - 1, argv + 1);
+            // The input limits (io/limits.h) are options of every subcommand.
+            const int n = zc::io::take_limit_options(argc - 1, argv + 1);
+            return c.run(n, argv + 1);
         } catch (const zc::UsageError &e) {
             std::fprintf(stderr, "zoomcal %s: %s (see zoomcal %s --help)\n", c.name, e.what(), c.name);
             return 2;

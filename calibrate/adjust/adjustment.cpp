@@ -565,9 +565,34 @@ void validate(const Problem &problem, const Options &options)
         if (im.points.size() < 3)
             throw InputError(src + ": image '" + im.name + "' has " + std::to_string(im.points.size()) +
                              " points; a pose needs at least 3");
+        {
+            // The world points of one image on one line determine no pose.
+            Eigen::Vector3d c = Eigen::Vector3d::Zero();
+            for (const ImagePoint &pt : im.points)
+                c += pt.X;
+            c /= double(im.points.size());
+            Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+            for (const ImagePoint &pt : im.points)
+                S += (pt.X - c) * (pt.X - c).transpose();
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+            const Eigen::Vector3d ev = es.eigenvalues(); // ascending
+            if (S.allFinite() && !(ev(1) > 1e-12 * ev(2)))
+                throw InputError(src + ": image '" + im.name + "' (from line " +
+                                 std::to_string(im.points.front().line) + "): its " +
+                                 std::to_string(im.points.size()) +
+                                 " world points are collinear (or all one point); a pose needs a plane or more");
+        }
         for (const ImagePoint &pt : im.points) {
             if (!pt.X.allFinite() || !pt.x.allFinite())
                 throw InputError(where(problem, pt) + ": point '" + pt.point + "' has a non-finite coordinate");
+            // Beyond these the products of the normal equations lose every digit (or overflow):
+            // no camera has 1e7 px, no target 1e9 mm (1000 km).
+            if (pt.x.cwiseAbs().maxCoeff() > 1e7)
+                throw InputError(where(problem, pt) + ": point '" + pt.point +
+                                 "': pixel coordinate beyond +-1e7 px, not an image position");
+            if (pt.X.cwiseAbs().maxCoeff() > 1e9)
+                throw InputError(where(problem, pt) + ": point '" + pt.point +
+                                 "': world coordinate beyond +-1e9 mm, not a target");
             if (!(pt.weight > 0) || !std::isfinite(pt.weight))
                 throw InputError(where(problem, pt) + ": point '" + pt.point +
                                  "' has a weight that is not a positive finite number (sigma must be > 0)");

@@ -1,4 +1,5 @@
 #include "adjust/initial.h"
+#include "adjust/collinearity.h"
 #include "cli/args.h"
 
 #include <algorithm>
@@ -100,6 +101,42 @@ double median(std::vector<double> v)
     return v[v.size() / 2];
 }
 
+// Consensus threshold of the robust start, px: far above the detector's noise and the
+// deviation of a real lens from a homography or a pinhole (a few px at the corners), far
+// below a mislabelled cross or a reflection (tens of px and more).
+constexpr double kConsensusPx = 8;
+
+// Per point of image `im`: true when it agrees with a homography of the plane found by
+// RANSAC (planar targets). All true when the image has too few points or RANSAC fails.
+std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+{
+    std::vector<char> keep(obj.size(), 1);
+    if (obj.size() < 8)
+        return keep;
+    cv::Mat mask;
+    try {
+        cv::Mat H = cv::findHomography(obj, img, cv::RANSAC, kConsensusPx, mask, 2000, 0.999);
+        if (H.empty() || mask.total() != obj.size())
+            return keep;
+    } catch (const cv::Exception &) {
+        return keep;
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < obj.size(); i++)
+        n += mask.at<uchar>(int(i)) != 0;
+    if (n < std::max<size_t>(6, obj.size() / 2))
+        return keep; // no consensus: leave the decision to the adjustment
+    for (size_t i = 0; i < obj.size(); i++)
+        keep[i] = mask.at<uchar>(int(i)) != 0;
+    return keep;
+}
+
+// The robust first pass (see initial.h): iteratively reweighted adjustments with Cauchy
+// weights from `p`, distortion held at zero, returning the estimate. `inlier` marks the points
+// of the consensus step (the others start with a negligible weight).
+Parameters robust_first_pass(const Problem &problem, const Parameters &start,
+                             const std::vector<std::vector<char>> &inlier);
+
 } // namespace
 
 ImageSize image_size_or_extent(const Problem &problem, ImageSize given)
@@ -131,17 +168,30 @@ Parameters initial_values(const Problem &problem, ImageSize size)
     const size_t m = problem.images.size();
     double fx, fy, cx, cy;
     Eigen::MatrixXd pts = world_points(problem);
+    std::vector<std::vector<char>> inlier(m);
+    for (size_t j = 0; j < m; j++)
+        inlier[j].assign(problem.images[j].points.size(), 1);
     if (target_is_planar(problem)) {
         PlaneFit plane = fit_plane(pts);
         std::vector<std::vector<cv::Point3f>> obj(m);
         std::vector<std::vector<cv::Point2f>> img(m);
-        for (size_t j = 0; j < m; j++)
+        for (size_t j = 0; j < m; j++) {
+            std::vector<cv::Point2f> plane2, pix;
             for (const auto &pt : problem.images[j].points) {
                 Eigen::Vector3d q = plane.basis * (pt.X - plane.centroid);
-                obj[j].emplace_back(float(q(0)), float(q(1)), 0.f);
+                plane2.emplace_back(float(q(0)), float(q(1)));
                 cv::Point2d u = to_cv_pixel(pt.x, H);
-                img[j].emplace_back(float(u.x), float(u.y));
+                pix.emplace_back(float(u.x), float(u.y));
             }
+            // The closed form from the consensus of each image only: a gross blunder enters
+            // neither the focal length nor the pose.
+            inlier[j] = homography_inliers(plane2, pix);
+            for (size_t i = 0; i < plane2.size(); i++)
+                if (inlier[j][i]) {
+                    obj[j].emplace_back(plane2[i].x, plane2[i].y, 0.f);
+                    img[j].push_back(pix[i]);
+                }
+        }
         cv::Mat K;
         try {
             K = cv::initCameraMatrix2D(obj, img, cv::Size(size.width, size.height), 1.0);
@@ -193,13 +243,16 @@ Parameters initial_values(const Problem &problem, ImageSize size)
     p.intrinsics(FX) = fx;
     p.intrinsics(FY) = fy;
     cv::Matx33d K(fx, 0, cx, 0, fy, cy, 0, 0, 1);
-    for (const auto &im : problem.images) {
+    for (size_t j = 0; j < m; j++) {
+        const Image &im = problem.images[j];
         std::vector<cv::Point3d> X;
         std::vector<cv::Point2d> u;
-        for (const auto &pt : im.points) {
-            X.emplace_back(pt.X(0), pt.X(1), pt.X(2));
-            u.push_back(to_cv_pixel(pt.x, H));
-        }
+        for (size_t i = 0; i < im.points.size(); i++)
+            if (inlier[j][i]) {
+                const auto &pt = im.points[i];
+                X.emplace_back(pt.X(0), pt.X(1), pt.X(2));
+                u.push_back(to_cv_pixel(pt.x, H));
+            }
         cv::Vec3d rvec, tvec;
         bool ok = false;
         try {
@@ -224,8 +277,80 @@ Parameters initial_values(const Problem &problem, ImageSize size)
         pose << T(0), T(1), T(2), a, b, g;
         p.poses.push_back(pose);
     }
-    return p;
+    return robust_first_pass(problem, p, inlier);
 }
+
+namespace {
+
+Parameters robust_first_pass(const Problem &problem, const Parameters &start,
+                             const std::vector<std::vector<char>> &inlier)
+{
+    // Cauchy weights w_k = 1 / (1 + (e_k / (c s))^2) of each point's normalised residual
+    // e_k = |v_k| sqrt(weight_k), c = 2.385 (95 % efficiency at the normal), s the robust scale
+    // 1.4826 median(e) / sqrt(2) per coordinate. A blunder hundreds of s away keeps a weight
+    // below 1e-4 and cannot pull the estimate; the clean points keep about their own weight.
+    // Distortion is held at zero here (as in the closed form): the pass only needs to bring
+    // focal length, principal point and poses near the minimum so the least squares that
+    // follows (with all of the caller's free parameters) starts inside its basin.
+    constexpr double kCauchy = 2.385, kFloor = 1e-8;
+    Problem w = problem;
+    for (size_t j = 0; j < w.images.size(); j++)
+        for (size_t i = 0; i < w.images[j].points.size(); i++)
+            if (!inlier[j][i])
+                w.images[j].points[i].weight *= kFloor;
+    // Free sets tried in turn, the first the geometry determines wins: focal lengths and
+    // principal point, then the focal lengths, then the poses only (one image of a plane).
+    std::vector<std::vector<int>> free_sets = {{X0, Y0, FX, FY}, {FX, FY}, {}};
+    for (const auto &free : free_sets) {
+        Options opt;
+        for (int k = 0; k < kIntrinsics; k++)
+            opt.fixed.intrinsics(k) = std::find(free.begin(), free.end(), k) == free.end();
+        opt.statistics = false;
+        opt.max_iterations = 30;
+        Parameters p = start;
+        try {
+            for (int round = 0; round < 6; round++) {
+                Result r = adjust(w, p, opt);
+                if (!r.parameters.intrinsics.allFinite() || !(r.parameters.intrinsics(FX) > 0) ||
+                    !(r.parameters.intrinsics(FY) > 0))
+                    break;
+                p = r.parameters;
+                // Normalised residuals at the new estimate, the robust scale, the new weights.
+                std::vector<double> e;
+                std::vector<std::vector<double>> ek(problem.images.size());
+                const zc_intrinsics in = to_zc(p.intrinsics, problem.r0);
+                for (size_t j = 0; j < problem.images.size(); j++) {
+                    PoseFrame frame;
+                    if (make_pose_frame(p.poses[j], &frame) != ZC_OK)
+                        throw InputError("pose not finite");
+                    for (const auto &pt : problem.images[j].points) {
+                        Eigen::Vector2d v;
+                        double n = INFINITY; // behind the camera: the worst residual
+                        if (collinearity(in, frame, pt.X, pt.x, &v, nullptr, nullptr) == ZC_OK)
+                            n = v.norm() * std::sqrt(pt.weight);
+                        ek[j].push_back(n);
+                        e.push_back(n);
+                    }
+                }
+                double s = 1.4826 * median(e) / std::sqrt(2.0);
+                if (!(s > 0) || !std::isfinite(s))
+                    break; // exact data: nothing to reweight
+                for (size_t j = 0; j < problem.images.size(); j++)
+                    for (size_t i = 0; i < problem.images[j].points.size(); i++) {
+                        double t = ek[j][i] / (kCauchy * s);
+                        double f = std::isfinite(t) ? 1 / (1 + t * t) : 0;
+                        w.images[j].points[i].weight = problem.images[j].points[i].weight * std::max(f, kFloor);
+                    }
+            }
+            return p;
+        } catch (const InputError &) {
+            continue; // not determined with this free set (or a point behind the camera): next
+        }
+    }
+    return start;
+}
+
+} // namespace
 
 ImageSize parse_image_size(const std::string &text)
 {

@@ -8,6 +8,15 @@
 //     camera, Hartley-normalised, solved by SVD), decomposed into K R [I | -T]; the median of
 //     the images' fx, fy, x0, y0;
 //   - then each pose by cv::solvePnP (SQPnP) with those intrinsics and no distortion.
+// Robust start (so that one or a few gross blunders, a mislabelled cross or a reflection,
+// cannot capture the initial values): on a planar target each image's points are first
+// checked against a RANSAC homography (8 px consensus), and only the consensus enters the
+// focal length and the poses; then a first pass of iteratively reweighted adjustments with
+// Cauchy weights (focal lengths and principal point free, distortion held at zero) moves
+// the estimate to the minimum of the clean points, with the blunders down-weighted to
+// nothing. The least squares with data snooping that follows (every caller: calibrate,
+// grid, principal-point) then starts inside its basin and finds the blunders as the
+// largest normalised residuals.
 // Distortion starts at zero. OpenCV works top-left/y-down/looking along +z; the conversion is
 // conventions.md's (R_cv = diag(1,-1,-1) R, t_cv = -R_cv T, v = (H-1) - y).
 #pragma once
@@ -27,7 +36,8 @@ ImageSize image_size_or_extent(const Problem &problem, ImageSize given);
 // "WIDTHxHEIGHT" in pixels (2 .. 999999 each), the --image-size option. Throws zc::UsageError.
 ImageSize parse_image_size(const std::string &text);
 
-// Initial parameters for every image of `problem`. Throws InputError (naming the source)
+// Initial parameters for every image of `problem`, from the robust start above. `size` gives
+// the initial principal point (its centre). Throws InputError (naming the source)
 // when no image allows the closed form (no image with 6 non-coplanar points on a 3-D target,
 // homographies degenerate on a planar one) or a pose cannot be estimated.
 Parameters initial_values(const Problem &problem, ImageSize size);

@@ -133,6 +133,25 @@ std::optional<double> parse_real(const std::string &text)
     return v;
 }
 
+std::string why_not_real(const std::string &text)
+{
+    std::string t = trim(text);
+    if (t.empty())
+        return "is empty";
+    char *end = nullptr;
+    errno = 0;
+    double v = std::strtod(t.c_str(), &end);
+    if (end != t.c_str() + t.size())
+        return "is not a number";
+    if (std::isnan(v))
+        return "is not a number (NaN)";
+    if (std::isinf(v) || (errno == ERANGE && std::fabs(v) > 1))
+        return "is out of the range of a double (overflow)";
+    if (errno == ERANGE)
+        return "is too close to zero to be represented (underflow)";
+    return "is a finite number";
+}
+
 std::optional<long> parse_integer(const std::string &text)
 {
     std::string t = trim(text);

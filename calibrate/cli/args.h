@@ -47,6 +47,9 @@ class Args {
 
 // Parses a whole string as a finite double; nullopt if it is not one.
 std::optional<double> parse_real(const std::string &text);
+// Why parse_real refuses `text`, for messages: "is empty", "is not a number", "is not a number
+// (NaN)", "is out of the range of a double (overflow)", "is too close to zero ... (underflow)".
+std::string why_not_real(const std::string &text);
 // Parses a whole string as a base-10 integer; nullopt if it is not one.
 std::optional<long> parse_integer(const std::string &text);
 // Splits on a separator, keeping empty fields.

@@ -1,6 +1,8 @@
 #include "detect/detect.h"
+#include "io/limits.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -44,9 +46,17 @@ cv::Mat read_image(const std::string &path)
         throw InputError(path + ": not a regular file");
     if (st.st_size == 0)
         throw InputError(path + ": empty file");
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe)
-        throw InputError(path + ": cannot open for reading");
+    if (size_t(st.st_size) > io::input_limits().max_input_bytes)
+        throw InputError(path + ": " + std::to_string(st.st_size) + " bytes, more than the limit of " +
+                         std::to_string(io::input_limits().max_input_bytes) + " (raise it with --max-input-bytes)");
+    // The pixel count from the PNG/PNM header, before anything is decoded (a 20000 x 20000
+    // image would take seconds and gigabytes to decode).
+    io::check_image_header(path);
+    // Other formats (JPEG, TIFF, ...): OpenCV's own decoder limit, set to ours before its first
+    // use unless the environment already sets it.
+    static const bool decoder_limit_set =
+        setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(io::input_limits().max_image_pixels).c_str(), 0) == 0;
+    (void)decoder_limit_set;
     cv::Mat img;
     try {
         img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);

@@ -1,13 +1,16 @@
 #include "io/observations.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <utility>
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "io/csv.h"
+#include "io/limits.h"
+#include "io/output_file.h"
 
 namespace zc {
 
@@ -15,96 +18,141 @@ static const char *const kColumns[] = {"image", "point", "X", "Y", "Z", "x", "y"
 
 std::string read_text_file(const std::string &path)
 {
-    std::ifstream f(path, std::ios::binary);
-    if (!f)
-        throw InputError(path + ": cannot open for reading");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    if (f.bad())
-        throw InputError(path + ": read error");
-    return ss.str();
+    return io::read_file_bounded(path, false); // binary-safe: also reads tables (.zct)
 }
 
-std::vector<Observation> parse_observations(const std::string &text, const std::string &source)
+namespace {
+
+std::string pos(const std::string &source, const io::CsvRecord &r, size_t field)
 {
-    std::vector<Observation> out;
-    std::istringstream in(text);
-    std::string raw;
-    int lineno = 0;
-    size_t ncols = 0;
+    return io::csv_position(source, r.line, field < r.columns.size() ? r.columns[field] : 1);
+}
+
+// "WxH" of the image_size comment; false when it is not one.
+bool parse_size(const std::string &text, int *w, int *h)
+{
+    auto parts = cli::split(cli::trim(text), 'x');
+    if (parts.size() != 2)
+        return false;
+    auto a = cli::parse_integer(parts[0]), b = cli::parse_integer(parts[1]);
+    if (!a || !b || *a < 2 || *b < 2 || *a > 999999 || *b > 999999)
+        return false;
+    *w = int(*a);
+    *h = int(*b);
+    return true;
+}
+
+} // namespace
+
+ObservationSet parse_observation_set(const std::string &text, const std::string &source)
+{
+    ObservationSet set;
+    const io::InputLimits &lim = io::input_limits();
+    io::CsvDocument doc = io::parse_csv(text, source, lim);
+    for (const io::CsvComment &c : doc.comments) {
+        const std::string t = cli::trim(c.text);
+        if (t.compare(0, 11, "image_size:") != 0)
+            continue;
+        int w = 0, h = 0;
+        if (!parse_size(t.substr(11), &w, &h))
+            throw InputError(io::csv_position(source, c.line, 1) + ": image_size '" + cli::trim(t.substr(11)) +
+                             "' is not WIDTHxHEIGHT in pixels (2 .. 999999 each)");
+        if (set.image_width > 0 && (set.image_width != w || set.image_height != h))
+            throw InputError(io::csv_position(source, c.line, 1) + ": a second image_size (" + std::to_string(w) +
+                             "x" + std::to_string(h) + ") differs from the first (" +
+                             std::to_string(set.image_width) + "x" + std::to_string(set.image_height) + ")");
+        set.image_width = w;
+        set.image_height = h;
+    }
+    if (doc.records.empty())
+        throw InputError(source + ": " + (text.empty() ? "empty file" : "no header line") +
+                         " (expected image,point,X,Y,Z,x,y[,sigma])");
+    const io::CsvRecord &head = doc.records.front();
+    const size_t ncols = head.fields.size();
+    if (ncols != 7 && ncols != 8)
+        throw InputError(pos(source, head, 0) + ": header has " + std::to_string(ncols) +
+                         " columns; it must be image,point,X,Y,Z,x,y[,sigma]");
+    for (size_t c = 0; c < ncols; c++)
+        if (head.fields[c] != kColumns[c])
+            throw InputError(pos(source, head, c) + ": header column " + std::to_string(c + 1) + " is '" +
+                             head.fields[c] + "', expected '" + kColumns[c] + "'");
+    std::vector<Observation> &out = set.observations;
+    out.reserve(doc.records.size() - 1);
     std::set<std::pair<std::string, std::string>> seen;
-    while (std::getline(in, raw)) {
-        lineno++;
-        std::string line = cli::trim(raw);
-        if (line.empty() || line[0] == '#')
-            continue;
-        auto fields = cli::split(line, ',');
-        for (auto &f : fields)
-            f = cli::trim(f);
-        if (ncols == 0) {
-            if (fields.size() != 7 && fields.size() != 8)
-                throw InputError(source + ":" + std::to_string(lineno) +
-                                 ": header must be image,point,X,Y,Z,x,y[,sigma]");
-            for (size_t c = 0; c < fields.size(); c++)
-                if (fields[c] != kColumns[c])
-                    throw InputError(source + ":" + std::to_string(lineno) + ": header column " +
-                                     std::to_string(c + 1) + " is '" + fields[c] + "', expected '" +
-                                     kColumns[c] + "'");
-            ncols = fields.size();
-            continue;
-        }
+    std::set<std::string> images;
+    for (size_t r = 1; r < doc.records.size(); r++) {
+        const io::CsvRecord &rec = doc.records[r];
+        const auto &fields = rec.fields;
         if (fields.size() != ncols)
-            throw InputError(source + ":" + std::to_string(lineno) + ": " +
-                             std::to_string(fields.size()) + " fields, expected " +
-                             std::to_string(ncols));
+            throw InputError(pos(source, rec, std::min(fields.size(), ncols) - 1) + ": " +
+                             std::to_string(fields.size()) + " fields, expected " + std::to_string(ncols) +
+                             " (a name with a comma must be in double quotes)");
         Observation o;
-        o.line = lineno;
+        o.line = rec.line;
         o.image = fields[0];
         o.point = fields[1];
         if (o.image.empty() || o.point.empty())
-            throw InputError(source + ":" + std::to_string(lineno) + ": empty " +
+            throw InputError(pos(source, rec, o.image.empty() ? 0 : 1) + ": empty " +
                              (o.image.empty() ? "image" : "point"));
         double *dst[5] = {&o.X, &o.Y, &o.Z, &o.x, &o.y};
         for (int c = 0; c < 5; c++) {
-            auto v = cli::parse_real(fields[2 + c]);
+            const std::string &f = fields[2 + c];
+            auto v = cli::parse_real(f);
             if (!v)
-                throw InputError(source + ":" + std::to_string(lineno) + ": column '" +
-                                 kColumns[2 + c] + "': '" + fields[2 + c] +
-                                 "' is not a finite number");
+                throw InputError(pos(source, rec, size_t(2 + c)) + ": column '" + kColumns[2 + c] + "': '" + f +
+                                 "' " + cli::why_not_real(f));
             *dst[c] = *v;
         }
         if (ncols == 8 && !fields[7].empty()) {
             auto v = cli::parse_real(fields[7]);
-            if (!v || !(*v > 0))
-                throw InputError(source + ":" + std::to_string(lineno) + ": column 'sigma': '" +
-                                 fields[7] + "' is not a positive finite number");
+            const double wt = v ? 1 / (*v * *v) : 0;
+            if (!v || !(*v > 0) || !(wt > 0) || !std::isfinite(wt))
+                throw InputError(pos(source, rec, 7) + ": column 'sigma': '" + fields[7] + "' " +
+                                 (!v          ? cli::why_not_real(fields[7])
+                                  : !(*v > 0) ? std::string("must be > 0 (px)")
+                                              : std::string("px gives no finite positive weight 1/sigma^2 "
+                                                            "(sigma must be in about [1e-150, 1e150])")));
             o.sigma = *v;
         }
         if (!seen.insert({o.image, o.point}).second)
-            throw InputError(source + ":" + std::to_string(lineno) + ": point '" + o.point +
-                             "' appears twice in image '" + o.image + "'");
+            throw InputError(pos(source, rec, 1) + ": point '" + o.point + "' appears twice in image '" + o.image +
+                             "'");
+        if (images.insert(o.image).second && images.size() > lim.max_images)
+            throw InputError(pos(source, rec, 0) + ": more than the limit of " + std::to_string(lim.max_images) +
+                             " images (raise it with --max-images)");
         out.push_back(std::move(o));
     }
-    if (ncols == 0)
-        throw InputError(source + ": no header line (expected image,point,X,Y,Z,x,y[,sigma])");
-    return out;
+    return set;
+}
+
+std::vector<Observation> parse_observations(const std::string &text, const std::string &source)
+{
+    return parse_observation_set(text, source).observations;
+}
+
+ObservationSet read_observation_set(const std::string &path)
+{
+    return parse_observation_set(io::read_file_bounded(path, true), path);
 }
 
 std::vector<Observation> read_observations(const std::string &path)
 {
-    return parse_observations(read_text_file(path), path);
+    return read_observation_set(path).observations;
 }
 
-std::string format_observations(const std::vector<Observation> &obs)
+std::string format_observations(const std::vector<Observation> &obs, int image_width, int image_height)
 {
     bool with_sigma = false;
     for (const auto &o : obs)
         with_sigma = with_sigma || o.sigma > 0;
-    std::string s = with_sigma ? "image,point,X,Y,Z,x,y,sigma\n" : "image,point,X,Y,Z,x,y\n";
+    std::string s = "# zoomcal observations: pixels in o-xy (origin lower-left, y up), world in mm\n";
+    if (image_width > 0 && image_height > 0)
+        s += "# image_size: " + std::to_string(image_width) + "x" + std::to_string(image_height) + "\n";
+    s += with_sigma ? "image,point,X,Y,Z,x,y,sigma\n" : "image,point,X,Y,Z,x,y\n";
     char buf[256];
     for (const auto &o : obs) {
         std::snprintf(buf, sizeof buf, ",%.17g,%.17g,%.17g,%.17g,%.17g", o.X, o.Y, o.Z, o.x, o.y);
-        s += o.image + "," + o.point + buf;
+        s += io::csv_field(o.image) + "," + io::csv_field(o.point) + buf;
         if (with_sigma) {
             if (o.sigma > 0) {
                 std::snprintf(buf, sizeof buf, ",%.6g", o.sigma);
@@ -118,14 +166,10 @@ std::string format_observations(const std::vector<Observation> &obs)
     return s;
 }
 
-void write_observations(const std::string &path, const std::vector<Observation> &obs)
+void write_observations(const std::string &path, const std::vector<Observation> &obs, int image_width,
+                        int image_height)
 {
-    std::ofstream f(path, std::ios::binary);
-    if (!f)
-        throw InputError(path + ": cannot open for writing");
-    f << format_observations(obs);
-    if (!f)
-        throw InputError(path + ": write error");
+    io::write_file_atomic(path, format_observations(obs, image_width, image_height));
 }
 
 } // namespace zc

@@ -9,6 +9,8 @@
 
 #include "cli/args.h"
 #include "cli/command.h"
+#include "io/csv.h"
+#include "io/limits.h"
 #include "zoomcal/table.h"
 
 namespace zc::table {
@@ -78,18 +80,12 @@ GridCsv parse_grid_csv(const std::string &text, const std::string &source)
 {
     GridCsv g;
     g.source = source;
-    std::istringstream in(text);
-    std::string raw;
     std::vector<std::string> header;
-    int lineno = 0;
-    while (std::getline(in, raw)) {
-        lineno++;
-        const std::string line = cli::trim(raw);
-        if (line.empty() || line[0] == '#')
-            continue;
-        std::vector<std::string> fields = cli::split(line, ',');
-        for (auto &f : fields)
-            f = cli::trim(f);
+    const io::InputLimits &lim = io::input_limits();
+    io::CsvDocument doc = io::parse_csv(text, source, lim); // RFC 4180, bounded (io/csv.h)
+    for (const io::CsvRecord &rec : doc.records) {
+        const int lineno = rec.line;
+        const std::vector<std::string> &fields = rec.fields;
         if (header.empty()) {
             parse_header(fields, lineno, &g);
             header = fields;
@@ -99,12 +95,15 @@ GridCsv parse_grid_csv(const std::string &text, const std::string &source)
             throw InputError(source + ":" + std::to_string(lineno) + ": " +
                              std::to_string(fields.size()) + " fields, the header has " +
                              std::to_string(header.size()));
+        if (g.rows.size() >= lim.max_grid_nodes)
+            throw InputError(source + ":" + std::to_string(lineno) + ": more than the limit of " +
+                             std::to_string(lim.max_grid_nodes) + " settings (raise it with --max-grid-nodes)");
         std::vector<double> num(fields.size());
         for (size_t c = 0; c < fields.size(); c++) {
             const auto v = cli::parse_real(fields[c]);
             if (!v)
                 throw InputError(where(source, lineno, int(c) + 1, header[c]) + ": '" + fields[c] +
-                                 "' is " + (fields[c].empty() ? "empty" : "not a finite number"));
+                                 "' " + cli::why_not_real(fields[c]));
             num[c] = *v;
         }
         GridRow row;
@@ -161,6 +160,18 @@ Grid to_grid(const GridCsv &csv)
     }
     g.zoom.assign(zs.begin(), zs.end());
     g.focus.assign(fs.begin(), fs.end());
+    // Rectilinear needs nz x nf rows: refuse before allocating nz x nf nodes (a diagonal of
+    // 20000 rows would ask for 4e8).
+    if (double(g.nz()) * double(g.nf()) > double(csv.rows.size()))
+        for (size_t i = 0; i < g.nz(); i++)
+            for (size_t j = 0; j < g.nf(); j++)
+                if (at.find({g.zoom[i], g.focus[j]}) == at.end())
+                    throw InputError(csv.source + ": columns 1-2 (zoom,focus): missing node zoom " +
+                                     num_text(g.zoom[i]) + ", focus " + num_text(g.focus[j]) +
+                                     ": the settings are not a rectilinear grid (" + std::to_string(g.nz()) +
+                                     " zoom x " + std::to_string(g.nf()) + " focus values need " +
+                                     std::to_string(g.nz() * g.nf()) + " rows, found " +
+                                     std::to_string(csv.rows.size()) + ")");
     const size_t nodes = g.nz() * g.nf();
     g.values.assign(g.channels.size(), std::vector<double>(nodes));
     g.sigma.assign(g.channels.size(), {});

@@ -11,6 +11,8 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
+#include "io/limits.h"
+#include "io/output_file.h"
 
 namespace zc {
 
@@ -269,14 +271,7 @@ std::string format_target(const Target &t)
 
 void write_target(const std::string &path, const Target &t)
 {
-    std::string text = format_target(t);
-    FILE *f = std::fopen(path.c_str(), "wb");
-    if (f == nullptr)
-        throw InputError(path + ": cannot open for writing");
-    bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok)
-        throw InputError(path + ": write error");
+    io::write_file_atomic(path, format_target(t));
 }
 
 namespace {
@@ -461,6 +456,6 @@ Target parse_target(const std::string &text, const std::string &source)
     return t;
 }
 
-Target read_target(const std::string &path) { return parse_target(read_text_file(path), path); }
+Target read_target(const std::string &path) { return parse_target(io::read_file_bounded(path, true), path); }
 
 } // namespace zc

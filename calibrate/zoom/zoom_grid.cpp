@@ -1,4 +1,5 @@
 #include "zoom/zoom_grid.h"
+#include "adjust/robust.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -112,7 +113,7 @@ SettingResult calibrate_setting(double zoom, double focus, const std::vector<Obs
             init.intrinsics(adjust::X0) = (*options.principal_point)(0);
             init.intrinsics(adjust::Y0) = (*options.principal_point)(1);
         }
-        sr = adjust::adjust_with_data_snooping(problem, init, opt, options.snooping);
+        sr = adjust::adjust_robustly(problem, init, opt, options.snooping);
     } catch (const InputError &e) {
         throw InputError(where + ": " + e.what());
     }

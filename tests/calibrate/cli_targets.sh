@@ -14,17 +14,24 @@ run() { # run CODE PATTERN CMD...: exit status CODE and PATTERN in the output, e
 run 0 "35 control points" "$zc" target grid --rows 5 --cols 7 --line-width 1.5 -o "$d/T.yaml"
 run 2 "unknown target kind" "$zc" target hexagon -o "$d/x.yaml"
 run 2 "rows" "$zc" target grid --rows 1 -o "$d/x.yaml"
-view=(--target "$d/T.yaml" --size 320x240 --f 900 --eye 60,40,700 --look-at 60,40,0 --up 0,1,0 --supersample 2 --blur 0.8 --noise 2)
+view=(--target "$d/T.yaml" --image-size 320x240 --f 900 --eye 60,40,700 --look-at 60,40,0 --up 0,1,0 --supersample 2 --blur 0.8 --noise 2)
 run 0 "35 of 35" "$zc" render "${view[@]}" --supersample 6 -o "$d/img.png" --truth "$d/truth.csv"
-run 2 "--size" "$zc" render "${view[@]}" --size 320 -o "$d/x.png"
+run 2 "--image-size" "$zc" render "${view[@]}" --image-size 320 -o "$d/x.png"
+run 0 "--size is deprecated" "$zc" render --target "$d/T.yaml" --size 64x48 --f 90 --eye 60,40,700 --look-at 60,40,0 --up 0,1,0 --supersample 1 -o "$d/alias.png"
 mkdir "$d/ov"
 run 0 "35 points identified" "$zc" detect "$d/img.png" --target "$d/T.yaml" -o "$d/obs.csv" --overlay "$d/ov"
 [ -s "$d/ov/img.png.overlay.png" ] || { echo "cli_targets: FAIL: no overlay"; exit 1; }
-head -1 "$d/obs.csv" | grep -q '^image,point,X,Y,Z,x,y,sigma$' || { echo "cli_targets: FAIL: OBS.csv header"; exit 1; }
+grep -v '^#' "$d/obs.csv" | head -1 | grep -q '^image,point,X,Y,Z,x,y,sigma$' || { echo "cli_targets: FAIL: OBS.csv header"; exit 1; }
+# The image size travels in OBS.csv (and in the renderer's truth), and "wrote" goes to stderr.
+grep -qx '# image_size: 320x240' "$d/obs.csv" || { echo "cli_targets: FAIL: OBS.csv has no image_size"; exit 1; }
+grep -qx '# image_size: 320x240' "$d/truth.csv" || { echo "cli_targets: FAIL: truth has no image_size"; exit 1; }
+"$zc" detect "$d/img.png" --target "$d/T.yaml" --output "$d/obs2.csv" 2>"$d/err" >"$d/out"
+grep -q "wrote $d/obs2.csv" "$d/err" && [ ! -s "$d/out" ] || { echo "cli_targets: FAIL: detect --output / wrote on stderr"; exit 1; }
+cmp -s "$d/obs.csv" "$d/obs2.csv" || { echo "cli_targets: FAIL: detect -o and --output differ"; exit 1; }
 # every detected point within 0.15 px of its truth: measured 0.02 px per axis, except the
 # four crossings around the centre dot, whose windows hold the dot (0.1 px, and their
 # reported sigma says so: 0.06 px against 0.003)
-worst=$(awk -F, 'FNR==1{next} NR==FNR{tx[$2]=$6; ty[$2]=$7; next}
+worst=$(awk -F, '/^#/||$1=="image"{next} NR==FNR{tx[$2]=$6; ty[$2]=$7; next}
   {dx=$6-tx[$2]; dy=$7-ty[$2]; e=sqrt(dx*dx+dy*dy); if(e>m)m=e} END{print m+0}' "$d/truth.csv" "$d/obs.csv")
 awk -v w="$worst" 'BEGIN{exit !(w < 0.15)}' || { echo "cli_targets: FAIL: worst error $worst px"; exit 1; }
 echo "cli_targets: worst detection error $worst px"

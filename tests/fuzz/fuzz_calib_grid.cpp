@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "io/limits.h"
 #include "table/builder.h"
 #include "table/grid.h"
 #include "zoom/zoom_grid.h"
@@ -15,6 +16,11 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     const std::string text(reinterpret_cast<const char *>(data), size);
+    // The limits in force, lowered so that inputs of the fuzzer's size reach them.
+    zc::io::InputLimits &lim = zc::io::input_limits();
+    lim.max_line_bytes = 512;
+    lim.max_records = 300;
+    lim.max_grid_nodes = 200;
     try {
         zc::table::Grid grid = zc::table::to_grid(zc::table::parse_grid_csv(text, "fuzz.csv"));
         if (grid.nz() * grid.nf() <= 64) { // keep each input fast

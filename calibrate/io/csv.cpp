@@ -1,0 +1,167 @@
+#include "io/csv.h"
+
+#include "cli/command.h"
+
+namespace zc::io {
+
+std::string csv_position(const std::string &source, int line, int column)
+{
+    return source + ":" + std::to_string(line) + ":" + std::to_string(column);
+}
+
+namespace {
+
+bool blank(char c) { return c == ' ' || c == '\t'; }
+
+std::string trim_blanks(const std::string &s)
+{
+    size_t b = 0, e = s.size();
+    while (b < e && blank(s[b]))
+        b++;
+    while (e > b && blank(s[e - 1]))
+        e--;
+    return s.substr(b, e - b);
+}
+
+} // namespace
+
+CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits)
+{
+    if (text.size() > limits.max_input_bytes)
+        throw InputError(source + ": " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                         std::to_string(limits.max_input_bytes) + " (raise it with --max-input-bytes)");
+    CsvDocument doc;
+    size_t i = 0;
+    if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0)
+        i = 3; // UTF-8 byte-order mark
+    int line = 1;
+    size_t line_start = i; // offset of the current line's first byte (for columns)
+    auto col = [&](size_t at) { return int(at - line_start) + 1; };
+    const size_t n = text.size();
+    auto end_of_line = [&](size_t at, size_t *next) { // at a CR or LF: the next line's offset
+        *next = (text[at] == '\r' && at + 1 < n && text[at + 1] == '\n') ? at + 2 : at + 1;
+    };
+    while (i < n) {
+        // Start of a record (or a comment, or a blank line).
+        if (text[i] == '#') {
+            size_t e = i;
+            while (e < n && text[e] != '\n' && text[e] != '\r')
+                e++;
+            if (e - i > limits.max_line_bytes)
+                throw InputError(csv_position(source, line, 1) + ": line longer than the limit of " +
+                                 std::to_string(limits.max_line_bytes) + " bytes (raise it with --max-line-bytes)");
+            doc.comments.push_back({std::string(text.substr(i + 1, e - i - 1)), line});
+            if (e < n)
+                end_of_line(e, &i);
+            else
+                i = e;
+            line++;
+            line_start = i;
+            continue;
+        }
+        CsvRecord rec;
+        rec.line = line;
+        const size_t rec_start = i;
+        bool all_blank = true;
+        for (;;) { // one field per pass
+            rec.columns.push_back(col(i));
+            std::string value;
+            size_t j = i;
+            while (j < n && blank(text[j]))
+                j++;
+            if (j < n && text[j] == '"') {
+                const int qline = line, qcol = col(j);
+                j++;
+                for (;;) {
+                    if (j >= n)
+                        throw InputError(csv_position(source, qline, qcol) + ": quoted field never closed");
+                    const char c = text[j];
+                    if (c == '"') {
+                        if (j + 1 < n && text[j + 1] == '"') {
+                            value += '"';
+                            j += 2;
+                            continue;
+                        }
+                        j++;
+                        break;
+                    }
+                    if (c == '\0')
+                        throw InputError(csv_position(source, line, col(j)) + ": NUL byte");
+                    if (c == '\n' || c == '\r') {
+                        size_t next;
+                        end_of_line(j, &next);
+                        value.append(text.substr(j, next - j));
+                        j = next;
+                        line++;
+                        line_start = j;
+                        continue;
+                    }
+                    value += c;
+                    j++;
+                }
+                while (j < n && blank(text[j]))
+                    j++;
+                if (j < n && text[j] != ',' && text[j] != '\n' && text[j] != '\r')
+                    throw InputError(csv_position(source, line, col(j)) + ": '" + std::string(1, text[j]) +
+                                     "' after the closing quote of a field (a quote inside a field is written \"\")");
+                all_blank = false;
+            } else {
+                size_t e = i;
+                while (e < n && text[e] != ',' && text[e] != '\n' && text[e] != '\r') {
+                    if (text[e] == '"')
+                        throw InputError(csv_position(source, line, col(e)) +
+                                         ": quote inside an unquoted field (quote the whole field and write \"\")");
+                    if (text[e] == '\0')
+                        throw InputError(csv_position(source, line, col(e)) + ": NUL byte (binary data?)");
+                    e++;
+                }
+                value = trim_blanks(std::string(text.substr(i, e - i)));
+                if (!value.empty())
+                    all_blank = false;
+                j = e;
+            }
+            if (j - rec_start > limits.max_line_bytes)
+                throw InputError(csv_position(source, rec.line, 1) + ": record longer than the limit of " +
+                                 std::to_string(limits.max_line_bytes) + " bytes (raise it with --max-line-bytes)");
+            rec.fields.push_back(std::move(value));
+            if (j < n && text[j] == ',') {
+                i = j + 1;
+                continue;
+            }
+            // End of record.
+            if (j < n)
+                end_of_line(j, &i);
+            else
+                i = j;
+            line++;
+            line_start = i;
+            break;
+        }
+        if (all_blank && rec.fields.size() == 1)
+            continue; // a blank line
+        if (doc.records.size() >= limits.max_records)
+            throw InputError(csv_position(source, rec.line, 1) + ": more than the limit of " +
+                             std::to_string(limits.max_records) + " records (raise it with --max-records)");
+        doc.records.push_back(std::move(rec));
+    }
+    return doc;
+}
+
+std::string csv_field(std::string_view v)
+{
+    bool quote = v.empty() ? false : (blank(v.front()) || blank(v.back()) || v.front() == '#');
+    for (char c : v)
+        quote = quote || c == ',' || c == '"' || c == '\n' || c == '\r';
+    if (!quote)
+        return std::string(v);
+    std::string out = "\"";
+    for (char c : v) {
+        if (c == '"')
+            out += '"';
+        out += c;
+    }
+    out += '"';
+    return out;
+}
+
+} // namespace zc::io

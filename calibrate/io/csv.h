@@ -1,0 +1,49 @@
+// The one CSV reader and writer of the host tool (OBS.csv, GRID.csv, capture manifests),
+// RFC 4180 with the project's additions:
+//   - records end at LF, CRLF or CR; a UTF-8 byte-order mark at the start is skipped;
+//   - a field in double quotes may hold commas, newlines and quotes (written twice: "");
+//     a quoted field is taken verbatim, an unquoted one without its leading and trailing
+//     blanks (space, tab);
+//   - a line whose first character is '#' (outside quotes) is a comment, kept apart with its
+//     line number; blank lines are skipped;
+//   - bounded (InputLimits): the text's size, one record's length and the number of records.
+// Errors are zc::InputError "SOURCE:LINE:COLUMN: what is wrong" (1-based; the column counts
+// bytes), for a quote inside an unquoted field, text after a closing quote, a quote never
+// closed (at the position of the opening quote), a NUL byte, and the limits.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/limits.h"
+
+namespace zc::io {
+
+struct CsvRecord {
+    std::vector<std::string> fields;
+    std::vector<int> columns; // 1-based column where each field starts
+    int line = 0;             // 1-based line where the record starts
+};
+
+struct CsvComment {
+    std::string text; // after the '#', without the line end
+    int line = 0;
+};
+
+struct CsvDocument {
+    std::vector<CsvRecord> records; // the header first, when the file has one
+    std::vector<CsvComment> comments;
+};
+
+// Parses `text`; `source` names it in messages. Throws InputError as above.
+CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits = input_limits());
+
+// "SOURCE:LINE:COLUMN" for messages.
+std::string csv_position(const std::string &source, int line, int column);
+
+// One field as written: quoted (quotes doubled) when it holds a comma, a quote, CR or LF,
+// leading or trailing blanks, or starts with '#' (which would make the line a comment).
+std::string csv_field(std::string_view value);
+
+} // namespace zc::io
