@@ -7,6 +7,7 @@
 #include "adjust/from_observations.h"
 #include "adjust/initial.h"
 #include "adjust/opencv_export.h"
+#include "adjust/robust.h"
 #include "adjust/snooping.h"
 #include "cli/args.h"
 #include "cli/command.h"
@@ -31,8 +32,9 @@ const char *const kHelp =
     "                             (default: p3, which only matters with strong decentring)\n"
     "  --fix-principal-point X,Y  hold x0, y0 fixed at X, Y (e.g. from principal-point)\n"
     "  --r0 PX                    radius of zero radial distortion (default 200)\n"
-    "  --image-size WxH           image size in px; needed for the OpenCV export (without\n"
-    "                             it RESULT.yaml has none, with a warning) and used for the\n"
+    "  --image-size WxH           image size in px (default: the size detect recorded in\n"
+    "                             OBS.csv); needed for the OpenCV export (without it\n"
+    "                             RESULT.yaml has none, with a warning) and used for the\n"
     "                             initial principal point (else the observations' extent)\n"
     "  --initial FILE             initial intrinsics from an OpenCV calibration (the\n"
     "                             sample's YAML/XML: camera_matrix, distortion_coefficients,\n"
@@ -161,7 +163,21 @@ int run(int argc, char **argv)
         snoop.max_fraction = 0;
     const bool strict = args.flag("strict");
 
-    const auto obs = read_observations(obs_path);
+    const ObservationSet obs_set = read_observation_set(obs_path);
+    const auto &obs = obs_set.observations;
+    if (obs_set.image_width > 0) {
+        // detect records the images' size in OBS.csv; it is the size unless the user says otherwise.
+        if (!size_known) {
+            size.width = obs_set.image_width;
+            size.height = obs_set.image_height;
+            size_known = true;
+        } else if (size.width != obs_set.image_width || size.height != obs_set.image_height) {
+            std::fprintf(stderr,
+                         "zoomcal calibrate: WARNING: %s records image size %dx%d, --image-size says %dx%d; "
+                         "using --image-size\n",
+                         obs_path.c_str(), obs_set.image_width, obs_set.image_height, size.width, size.height);
+        }
+    }
     bool sigmas_given = false;
     for (const auto &o : obs)
         sigmas_given = sigmas_given || o.sigma > 0;
@@ -181,7 +197,9 @@ int run(int argc, char **argv)
         init.intrinsics(adjust::X0) = pp[0];
         init.intrinsics(adjust::Y0) = pp[1];
     }
-    adjust::SnoopingResult sr = adjust::adjust_with_data_snooping(problem, init, opt, snoop);
+    // Robust against gross blunders (adjust/robust.h): a robust first pass sets them aside, then
+    // the least squares and the data snooping run as usual.
+    adjust::SnoopingResult sr = adjust::adjust_robustly(problem, init, opt, snoop);
     const auto &st = sr.result.statistics;
     const auto &P = sr.result.parameters.intrinsics;
 

@@ -28,7 +28,8 @@ const char *const kHelp =
     "  --r0 PX                    radius of zero radial distortion (default 200)\n"
     "  --image-size WxH           image size (default: OBS.csv's image_size, written by detect;\n"
     "                             else the observations' extent, with a warning)\n"
-    "  --critical W               data-snooping critical value (default 3.29)\n";
+    "  --critical W               data-snooping critical value per test (default: from a\n"
+    "                             family-wise rate of 0.001 over all tests of a setting)\n";
 
 int run(int argc, char **argv)
 {
@@ -57,7 +58,11 @@ int run(int argc, char **argv)
     }
     if (args.has("image-size"))
         opt.size = adjust::parse_image_size(args.str("image-size"));
-    opt.snooping.critical = args.real("critical", 3.29);
+    if (args.has("critical")) {
+        opt.snooping.critical = args.real("critical"); // finite, else UsageError
+        if (!(opt.snooping.critical > 0))
+            throw UsageError("--critical must be > 0 (e.g. 3.29, two-sided 0.1 % per test)");
+    }
 
     const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");
     const ObservationSet set = read_observation_set(obs_path);

@@ -165,7 +165,7 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
                 const ImagePoint &pt = problem.images[j].points[i];
                 const double wk = v[j][i].allFinite() ? v[j][i].cwiseAbs().maxCoeff() * std::sqrt(pt.weight) / sigma0
                                                       : INFINITY;
-                if (wk <= snooping.critical) {
+                if (wk <= sr.critical) { // the critical value the snooping used (family-wise by default)
                     aside[j][i] = 0; // the final adjustment accepts it
                     n_aside--;
                     taken_back = true;
