@@ -344,7 +344,7 @@ FigureSpec distortion_maps(const Result &r, bool split)
       << quote(std::string(split ? "The radial and the decentring part of d(x, y)" : "Distortion d(x, y) of the fitted model") +
                ": |d| in colour with contours, arrows its direction")
       << "\n";
-    const int nx = 64, ny = int(std::lround(nx * H / W));
+    const int nx = 48, ny = int(std::lround(nx * H / W));
     for (size_t p = 0; p < parts.size(); p++) {
         const zc_intrinsics &in = parts[p].in;
         std::ostringstream grid;
@@ -375,7 +375,7 @@ FigureSpec distortion_maps(const Result &r, bool split)
         const Ticks tc = nice_ticks(0, dmax > 0 ? dmax : 1e-3, 5);
         s << panel_reset() << "set view map\nset size ratio -1\nunset grid\nset lmargin 10\nset rmargin 12\n";
         s << axis_ticks("x", nice_ticks(0, W, 4), "x (px)") << axis_ticks("y", nice_ticks(0, H, 4), "y (px)");
-        s << "set xrange [0:" << num(W) << "]\nset yrange [0:" << num(H) << "]\n";
+        s << "set xrange [0:" << num(W) << "]\nset yrange [0:" << num(H) << "]\nset ylabel offset -1.5,0\n";
         s << axis_ticks("cb", tc, "") << "unset cblabel\n";
         s << "set palette defined (0 '#ffffff', 1 '#fde0c5', 2 '#f59e72', 3 '#d1495b', 4 '#5c1a33')\n";
         s << "set colorbox vertical user origin graph 1.04, graph 0 size graph 0.05, graph 1\n";
@@ -829,7 +829,7 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
             s << "set yrange [" << num(g.focus.front() - fpad) << ":" << num(g.focus.back() + fpad) << "]\n";
             s << "set palette defined (0 '#f7fbff', 1 '#c6dbef', 2 '#6baed6', 3 '#2171b5', 4 '#08306b')\n";
             s << datablock("$s" + tag, grid);
-            s << "plot $s" << tag << " using 1:2:3 with image pixels notitle, $n" << tag
+            s << "plot $s" << tag << " using 1:2:3 with image notitle, $n" << tag
               << " using 1:2 with points pt 1 ps 1.6 lw 2 lc rgb '#D55E00' notitle, $n" << tag
               << " using 1:5:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed font ',10' "
                  "tc rgb '#000000' notitle\n";
