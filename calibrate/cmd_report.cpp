@@ -66,7 +66,7 @@ int run(int argc, char **argv)
     in.title = args.str("title", "");
     if (!in.result && !in.grid && !in.zoom_observations)
         throw UsageError("nothing to report: give --result RESULT.yaml, --grid GRID.csv or --zoom-observations "
-                         "ZOOM.csv (see --help)");
+                         "ZOOM.csv");
     const report::Report rep = report::build_report(in);
     io::write_file_atomic(out, rep.html);
     const double seconds =

@@ -42,8 +42,8 @@ bool gnuplot_available()
 void require_gnuplot(const std::string &what)
 {
     if (!gnuplot_available())
-        throw InputError(what + ": gnuplot is not installed (no 'gnuplot' on PATH); the figures are drawn by "
-                                "it: install the Debian package gnuplot-nox (make deps does)");
+        throw InputError("gnuplot is not installed (no 'gnuplot' on PATH), and " + what +
+                         " draws its figures with it: install the Debian package gnuplot-nox (make deps does)");
 }
 
 namespace {
