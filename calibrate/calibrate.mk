@@ -22,7 +22,7 @@ $(BUILD)/fuzz/obj/calibrate/%.o: calibrate/%.cpp | $(DEPS)
 $(BUILD)/fuzz/fuzz_calib_%: tests/fuzz/fuzz_calib_%.cpp $(FUZZ_CAL_OBJS) | $(DEPS)
 	@mkdir -p $(@D)
 	clang++ -std=c++17 -g -O1 -fsanitize=fuzzer,address,undefined $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) \
-	  -o $@ $< $(FUZZ_CAL_OBJS) $(HOST_LIBS) -lm
+	  -o $@ $< $(FUZZ_CAL_OBJS) $(PEER_LIBS) $(HOST_LIBS) -lm
 
 # End-to-end command-line checks, run by `make test` in both variants.
 .PHONY: calibrate-cli-test

@@ -5,6 +5,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
+#include "io/principal_point_file.h"
 #include "io/output_file.h"
 #include "zoom/zoom_grid.h"
 
@@ -25,6 +26,7 @@ const char *const kHelp =
     "  -o, --output FILE          GRID.csv (required)\n"
     "  --fix NAMES                intrinsics held fixed at every setting (default p3), or 'none'\n"
     "  --fix-principal-point X,Y  hold x0, y0 at X, Y (e.g. from zoomcal principal-point)\n"
+    "  --principal-point PP.yaml  hold x0, y0 at the file's (zoomcal principal-point --output)\n"
     "  --r0 PX                    radius of zero radial distortion (default 200)\n"
     "  --image-size WxH           image size (default: OBS.csv's image_size, written by detect;\n"
     "                             else the observations' extent, with a warning)\n"
@@ -34,7 +36,7 @@ const char *const kHelp =
 int run(int argc, char **argv)
 {
     cli::Args args(argc, argv, {"observations", "manifest", "output", "fix", "fix-principal-point", "r0",
-                                "image-size", "critical"});
+                                "image-size", "critical", "principal-point"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;
@@ -50,11 +52,17 @@ int run(int argc, char **argv)
     opt.fixed.intrinsics(adjust::P3) = true;
     if (args.has("fix"))
         adjust::fix_intrinsics_by_name(opt.fixed, args.list("fix"));
+    if (args.has("fix-principal-point") && args.has("principal-point"))
+        throw UsageError("--fix-principal-point and --principal-point exclude each other");
     if (args.has("fix-principal-point")) {
         auto pp = args.reals("fix-principal-point");
         if (pp.size() != 2)
             throw UsageError("--fix-principal-point takes X,Y");
         opt.principal_point = Eigen::Vector2d(pp[0], pp[1]);
+    }
+    if (args.has("principal-point")) {
+        const io::PrincipalPointFile pp = io::read_principal_point_file(args.str("principal-point"));
+        opt.principal_point = Eigen::Vector2d(pp.x0, pp.y0);
     }
     if (args.has("image-size"))
         opt.size = adjust::parse_image_size(args.str("image-size"));

@@ -2,12 +2,12 @@
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli/args.h"
 #include "cli/command.h"
 #include "adjust/initial.h"
 #include "io/observations.h"
+#include "io/image_codec.h"
 #include "io/output_file.h"
 #include "render/render.h"
 
@@ -22,7 +22,7 @@ const char *const kHelp =
     "         [--supersample 4] [--blur SIGMA_PX] [--lpf CUTOFF] [--jitter SIGMA_PX]\n"
     "         [--noise SIGMA_GREY] [--frames N] [--seed S] [--black 20] [--white 220]\n"
     "         [--background 110]\n\n"
-    "Renders TARGET through the camera model of conventions.md (pixel o-xy, y up; distortion\n"
+    "Renders TARGET through the camera model of docs/model.md (pixel o-xy, y up; distortion\n"
     "eq. 5-7 of the observed pixel; T in mm, angles of eq. 2 in degrees on this command line;\n"
     "principal point defaults to the image centre, r0 to 200; --up: the world direction\n"
     "shown up in the image, default 0,0,1). --lpf is the grabber's\n"
@@ -114,21 +114,12 @@ int run_render(int argc, char **argv)
     if (out.empty())
         throw zc::UsageError("missing -o IMAGE");
     cv::Mat img = zc::render(target, cam, opt);
-    // Encoded in memory (the extension picks the format), then written atomically.
-    std::vector<uchar> bytes;
-    const size_t dot = out.find_last_of('.'), slash = out.find_last_of('/');
-    if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
-        throw zc::UsageError("-o " + out + ": no image extension (.png, .pgm, .tif, ...)");
-    try {
-        if (!cv::imencode(out.substr(dot), img, bytes))
-            throw zc::InputError(out + ": cannot encode image as " + out.substr(dot));
-    } catch (const cv::Exception &e) {
-        throw zc::InputError(out + ": cannot encode image as " + out.substr(dot) + ": " + e.err);
-    }
+    // Encoded in memory (the extension picks the format: .png or .pgm), then written atomically.
+    const std::string bytes = zc::io::encode_image(out, img);
     std::vector<zc::Observation> truth = zc::ground_truth(target, cam, out);
     // Both outputs staged, then committed together: a failure leaves both previous files alone.
     zc::io::StagedOutput image_out(out);
-    image_out.write(std::string_view(reinterpret_cast<const char *>(bytes.data()), bytes.size()));
+    image_out.write(bytes);
     if (args.has("truth")) {
         zc::io::StagedOutput truth_out(args.str("truth"));
         truth_out.write(zc::format_observations(truth, cam.width, cam.height));

@@ -20,7 +20,7 @@ fx_of() { awk -v z="$1" -v f="$2" 'BEGIN { printf "%.6f", 1300 * exp(log(11000 /
 a1_of() { awk -v z="$1" 'BEGIN { printf "%.6g", -2e-3 * (1 - 0.8 * z / 1000) }'; }
 render() { # zoom focus eye_x eye_y eye_z file
     local fx; fx=$(fx_of "$1" "$2")
-    q "$Z" render --target "$RUN/grid.yaml" -o "$6" --size ${W}x${H} \
+    q "$Z" render --target "$RUN/grid.yaml" -o "$6" --image-size ${W}x${H} \
         --f "$fx,$(awk -v f="$fx" 'BEGIN { printf "%.6f", f * 1.0004 }')" --pp $PX,$PY \
         --radial "$(a1_of "$1"),0,0" --eye "$3,$4,$5" --look-at 100,80,0 --up 0,1,0 \
         --blur 0.8 --noise 2 --seed $RANDOM
@@ -67,8 +67,8 @@ tail -1 "$RUN/log.txt"
 
 echo
 echo "== 5. calibration of every setting (section 3, multi-image adjustment), principal point fixed from step 3"
-"$Z" grid --observations "$RUN/obs.csv" --manifest "$manifest" --fix-principal-point "$X0,$Y0" \
-    --image-size ${W}x${H} -o "$RUN/grid.csv"
+"$Z" grid --observations "$RUN/obs.csv" --manifest "$manifest" --principal-point "$RUN/pp.yaml" \
+    -o "$RUN/grid.csv"
 echo "   truth fx at the settings:"
 for z in 0 333 667 1000; do printf "   zoom %-5s focus 0: %9.2f   focus 1000: %9.2f\n" $z "$(fx_of $z 0)" "$(fx_of $z 1000)"; done
 
@@ -90,7 +90,7 @@ done
 echo
 echo "== 8. the report in the browser: the lens (grid, table, principal point) and one setting (zoom 0,"
 echo "   focus 0, its 3 views) calibrated alone with full statistics"
-awk -F, 'NR == 1 || $1 ~ /capture_000[123][.]png$/' "$RUN/obs.csv" > "$RUN/setting.csv"
+awk -F, '/^#/ || $1 == "image" || $1 ~ /capture_000[123][.]png$/' "$RUN/obs.csv" > "$RUN/setting.csv"
 q "$Z" calibrate --observations "$RUN/setting.csv" --image-size ${W}x${H} -o "$RUN/result.yaml"
 "$Z" report --result "$RUN/result.yaml" --observations "$RUN/setting.csv" --grid "$RUN/grid.csv" \
     --table "$RUN/lens.zct" --principal-point "$RUN/pp.yaml" --zoom-observations "$RUN/zoom.csv" \

@@ -24,7 +24,7 @@
 // a zero column, or a scaled block with an eigenvalue below Options::singular_threshold,
 // means the geometry does not determine the parameters: SingularError names them.
 //
-// Statistics (section 3.4, conventions.md): sigma0^2 = V'WV/(N - u), the cofactor matrix
+// Statistics (section 3.4, docs/model.md): sigma0^2 = V'WV/(N - u), the cofactor matrix
 // C = (A'WA)^-1 (from the same blocks), sigma_i = sigma0 sqrt(c_ii), correlations
 // c_ij/sqrt(c_ii c_jj), redundancy r = N - u, q = r/N, and per observation the residual,
 // its redundancy number r_k = 1 - (A C A' W)_kk and Baarda's w = v sqrt(w_k)/(sigma0 sqrt(r_k)).

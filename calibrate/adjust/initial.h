@@ -18,7 +18,7 @@
 // grid, principal-point) then starts inside its basin and finds the blunders as the
 // largest normalised residuals.
 // Distortion starts at zero. OpenCV works top-left/y-down/looking along +z; the conversion is
-// conventions.md's (R_cv = diag(1,-1,-1) R, t_cv = -R_cv T, v = (H-1) - y).
+// docs/model.md's (R_cv = diag(1,-1,-1) R, t_cv = -R_cv T, v = (H-1) - y).
 #pragma once
 
 #include "adjust/adjustment.h"

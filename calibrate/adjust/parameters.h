@@ -1,4 +1,4 @@
-// Parameter vector of the adjustment (paper section 3.1, 3.3; conventions.md).
+// Parameter vector of the adjustment (paper section 3.1, 3.3; docs/model.md).
 //
 // Ten intrinsics shared by all images, then six extrinsics per image:
 //   [x0, y0, a1, a2, a3, p1, p2, p3, fx, fy] [Tx, Ty, Tz, alpha, beta, gamma] x m

@@ -4,7 +4,7 @@
 // adding one never touches main.cpp. The zoomcal binary links every calibrate object
 // directly (not through an archive), so every registrar runs.
 //
-// Exit codes (architecture.md): 0 success, 1 bad input (message names the file and what is
+// Exit codes (docs/architecture.md): 0 success, 1 bad input (message names the file and what is
 // wrong), 2 usage error. Throw zc::InputError or zc::UsageError; main() maps them.
 #pragma once
 

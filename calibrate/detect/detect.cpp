@@ -1,4 +1,5 @@
 #include "detect/detect.h"
+#include "io/image_codec.h"
 #include "io/limits.h"
 
 #include <algorithm>
@@ -10,7 +11,6 @@
 #include <sys/stat.h>
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli/command.h"
@@ -49,23 +49,9 @@ cv::Mat read_image(const std::string &path)
     if (size_t(st.st_size) > io::input_limits().max_input_bytes)
         throw InputError(path + ": " + std::to_string(st.st_size) + " bytes, more than the limit of " +
                          std::to_string(io::input_limits().max_input_bytes) + " (raise it with --max-input-bytes)");
-    // The pixel count from the PNG/PNM header, before anything is decoded (a 20000 x 20000
-    // image would take seconds and gigabytes to decode).
-    io::check_image_header(path);
-    // Other formats (JPEG, TIFF, ...): OpenCV's own decoder limit, set to ours before its first
-    // use unless the environment already sets it.
-    static const bool decoder_limit_set =
-        setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(io::input_limits().max_image_pixels).c_str(), 0) == 0;
-    (void)decoder_limit_set;
-    cv::Mat img;
-    try {
-        img = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": image decoder error: " + e.err);
-    }
-    if (img.empty())
-        throw InputError(path + ": cannot decode image (truncated, corrupt or not an image)");
-    return img;
+    // libpng / libjpeg-turbo / PGM (io/image_codec.h): the pixel count is checked from the
+    // header before anything is decoded (a 20000 x 20000 image would take seconds and gigabytes).
+    return io::read_grey_image(path, io::input_limits().max_image_pixels);
 }
 
 namespace {

@@ -9,7 +9,6 @@
 #include <map>
 #include <tuple>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli/command.h"
@@ -142,16 +141,7 @@ cv::Mat draw_overlay(const cv::Mat &image, const Detection &det, const Target *t
 void write_overlay(const std::string &path, const cv::Mat &image, const Detection &det, const Target *target)
 {
     const cv::Mat out = draw_overlay(image, det, target, path);
-    std::vector<unsigned char> png;
-    bool ok = false;
-    try {
-        ok = cv::imencode(".png", out, png);
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": cannot encode the overlay: " + e.err);
-    }
-    if (!ok)
-        throw InputError(path + ": cannot encode the overlay");
-    io::write_file_atomic(path, std::string_view(reinterpret_cast<const char *>(png.data()), png.size()));
+    io::write_file_atomic(path, io::encode_png(out, path));
 }
 
 void make_directories(const std::string &path)

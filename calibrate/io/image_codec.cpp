@@ -442,12 +442,10 @@ std::string encode_png(const cv::Mat &image, const std::string &what)
     return out;
 }
 
-void write_image(const std::string &path, const cv::Mat &image)
+std::string encode_image(const std::string &path, const cv::Mat &image)
 {
-    if (ends_with(path, ".png")) {
-        write_file_atomic(path, encode_png(image, path));
-        return;
-    }
+    if (ends_with(path, ".png"))
+        return encode_png(image, path);
     if (!ends_with(path, ".pgm"))
         throw InputError(path + ": unsupported image extension (use .png or .pgm)");
     const int t = image.type();
@@ -466,7 +464,9 @@ void write_image(const std::string &path, const cv::Mat &image)
             }
         }
     }
-    write_file_atomic(path, out);
+    return out;
 }
+
+void write_image(const std::string &path, const cv::Mat &image) { write_file_atomic(path, encode_image(path, image)); }
 
 } // namespace zc::io

@@ -46,6 +46,10 @@ cv::Mat decode_grey_image(const std::string &bytes, const std::string &path,
 // Throws InputError (naming `what`) for other types or an encoder failure.
 std::string encode_png(const cv::Mat &image, const std::string &what = "image");
 
+// The bytes of `image` as a PNG or binary PGM file, chosen by the extension of `path` (as
+// write_image below, which writes them atomically).
+std::string encode_image(const std::string &path, const cv::Mat &image);
+
 // Writes `image` atomically (io/output_file.h) as PNG (".png") or binary PGM (".pgm", 8 or 16 bit,
 // grey only), chosen by the extension of `path`. Throws InputError for another extension, an
 // unsupported matrix type or a write error, leaving any previous file untouched.

@@ -34,7 +34,7 @@ Target cube_corner(int n, double spacing)
 
 adjust::Pose look_at(const Eigen::Vector3d &T, const Eigen::Vector3d &aim, double gamma)
 {
-    // The camera looks along -r3 (conventions.md), so r3 = (T - aim)/|T - aim|.
+    // The camera looks along -r3 (docs/model.md), so r3 = (T - aim)/|T - aim|.
     Eigen::Vector3d r3 = (T - aim).normalized();
     adjust::Pose p;
     p << T, std::atan2(-r3(1), r3(2)), std::asin(std::max(-1.0, std::min(1.0, r3(0)))), gamma;

@@ -1,4 +1,4 @@
-// GRID.csv: the calibrated settings a table is built from (architecture.md).
+// GRID.csv: the calibrated settings a table is built from (docs/formats.md).
 //
 //   zoom,focus,<channel>...[,sigma_<channel>...]
 //

@@ -19,7 +19,7 @@
 //   circles     black circles on white, rows x cols at (j*s, i*s, 0), OpenCV's order.
 //   acircles    OpenCV's asymmetric grid with patternSize (cols, rows): point (i, j) at
 //               ((2j + i mod 2)*s, i*s, 0), index i*cols+j. Id "<i>_<j>".
-// World coordinates in mm (right-handed, conventions.md).
+// World coordinates in mm (right-handed, docs/model.md).
 #pragma once
 
 #include <array>

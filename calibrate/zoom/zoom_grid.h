@@ -64,7 +64,7 @@ GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string
                           const std::vector<Capture> &captures, const std::string &manifest_source,
                           const GridOptions &options);
 
-// GRID.csv (architecture.md): zoom,focus,<channel>...,sigma_<channel>... with one channel per
+// GRID.csv (docs/formats.md): zoom,focus,<channel>...,sigma_<channel>... with one channel per
 // intrinsic that is not fixed at zero everywhere, and a sigma column for the free ones.
 std::string format_grid_csv(const GridResult &grid, const GridOptions &options);
 

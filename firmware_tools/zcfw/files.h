@@ -19,7 +19,7 @@ extern "C" {
 /*
  * Binary PGM (P5), maxval 65535, big-endian samples, top row first as every image file
  * stores it (in the paper's pixel system o-xy, y up, row j is y = (H - 1) - j; see
- * conventions.md). ZCFW_ERR_IO, the file removed, on failure.
+ * docs/model.md). ZCFW_ERR_IO, the file removed, on failure.
  */
 int zcfw_write_pgm16(const char *path, uint32_t width, uint32_t height, const uint16_t *px,
                      char *err, size_t cap);
