@@ -78,7 +78,11 @@ CMOCKA_LIBS = $(call PL,cmocka)
 HOST_PKGS := eigen3 opencv4
 HOST_CFLAGS = $(call PC,$(HOST_PKGS))
 # The OpenCV modules zoomcal uses (Debian's libopencv-dev provides them and opencv4.pc).
-HOST_LIBS = -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgcodecs -lopencv_imgproc -lopencv_core -lpng -ljpeg
+# zoomcal itself reads and writes images through libpng/libjpeg (calibrate/io/image_codec.h), not
+# OpenCV's imgcodecs, whose Debian build loads ~120 shared libraries (GDAL) at every start-up.
+# Tests and benchmarks also link imgcodecs, as the peer their results are checked against.
+HOST_LIBS = -lopencv_calib3d -lopencv_features2d -lopencv_flann -lopencv_imgproc -lopencv_core -lpng -ljpeg
+PEER_LIBS = -lopencv_imgcodecs
 FW_PKGS := libgpiod libv4l2
 FW_CFLAGS = $(call PC,$(FW_PKGS))
 FW_LIBS = $(call PL,$(FW_PKGS)) -lutil
@@ -204,11 +208,11 @@ $(BUILD)/tests/firmware_tools/%: $(BUILD)/obj/tests/firmware_tools/%.o $(FW_A) $
 
 $(BUILD)/tests/calibrate/%: $(BUILD)/obj/tests/calibrate/%.o $(CAL_A) $(FW_A) $(LIB_A)
 	@mkdir -p $(@D)
-	$(CXX) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(HOST_LIBS) -lm
+	$(CXX) $(LDFLAGS) -o $@ $^ $(CMOCKA_LIBS) $(PEER_LIBS) $(HOST_LIBS) -lm
 
 # Fuzz harnesses replayed over their corpus by a plain driver (gcc, so also under ASan+UBSan).
 FUZZ_PART_LIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_A) $(LIB_A),$(if $(filter fuzz_calib_%,$(1)),$(CAL_A) $(FW_A) $(LIB_A),$(LIB_A)))
-FUZZ_PART_LDLIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_LIBS),$(if $(filter fuzz_calib_%,$(1)),$(HOST_LIBS),))
+FUZZ_PART_LDLIBS = $(if $(filter fuzz_fw_%,$(1)),$(FW_LIBS),$(if $(filter fuzz_calib_%,$(1)),$(PEER_LIBS) $(HOST_LIBS),))
 
 .SECONDARY:
 .SECONDEXPANSION:
@@ -245,7 +249,7 @@ FORCE:
 # ---------------------------------------------------------------- bench
 $(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)
-	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(FW_A) $(LIB_A) $(HOST_LIBS) $(GSL_LIBS) -lm
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(FW_A) $(LIB_A) $(PEER_LIBS) $(HOST_LIBS) $(GSL_LIBS) -lm
 
 $(BUILD)/bench/%: bench/%.c $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)
