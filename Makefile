@@ -40,7 +40,7 @@ PKG_CONFIG ?= pkg-config
 DEPS_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev libcmocka-dev \
 	libgpiod-dev libv4l-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
 	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev \
-	libmrcal-dev
+	libmrcal-dev liblensfun-dev liblensfun-data-v1
 
 ifeq ($(NODEPS),1)
 DEPS :=

@@ -43,3 +43,8 @@ $(BUILD)/obj/tables/%.o: tables/%.c tables/%.h | $(DEPS)
 	$(CC) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/tests/calibrate/test_table_emit: $(BUILD)/obj/tables/kth-table10.o
+
+# `zoomcal table import-lensfun` (calibrate/table/import_lensfun.cpp) reads lensfun's database
+# (Debian liblensfun-dev, liblensfun-data-v1): every host program linking calibrate's core
+# links lensfun too.
+HOST_LIBS += -llensfun

@@ -38,6 +38,16 @@ std::string header_path_for(const std::string &c_path)
     return c_path + ".h";
 }
 
+bool valid_symbol(const std::string &symbol)
+{
+    if (symbol.empty() || !ident_char(symbol[0], true))
+        return false;
+    for (char c : symbol)
+        if (!ident_char(c, false))
+            return false;
+    return true;
+}
+
 // Provenance as comment lines; "*/" cannot occur inside (it is broken up).
 static std::string comment_lines(const std::string &text)
 {
@@ -55,11 +65,8 @@ static std::string comment_lines(const std::string &text)
 EmittedC emit_c(const std::vector<uint8_t> &image, const std::string &symbol,
                 const std::string &header_name, const std::string &provenance)
 {
-    if (symbol.empty() || !ident_char(symbol[0], true))
+    if (!valid_symbol(symbol))
         throw std::invalid_argument("emit_c: '" + symbol + "' is not a C identifier");
-    for (char c : symbol)
-        if (!ident_char(c, false))
-            throw std::invalid_argument("emit_c: '" + symbol + "' is not a C identifier");
     std::string guard = symbol + "_H";
     for (char &c : guard)
         if (c >= 'a' && c <= 'z')

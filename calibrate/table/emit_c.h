@@ -23,6 +23,9 @@ struct EmittedC {
 EmittedC emit_c(const std::vector<uint8_t> &image, const std::string &symbol,
                 const std::string &header_name, const std::string &provenance);
 
+// Whether `symbol` is a C identifier emit_c accepts ([A-Za-z_][A-Za-z0-9_]*, not empty).
+bool valid_symbol(const std::string &symbol);
+
 // The default symbol for an output path: "zc_table_" + its stem with every character outside
 // [A-Za-z0-9_] replaced by '_' ("tables/kth-table10.c" -> "zc_table_kth_table10").
 std::string default_symbol(const std::string &path);

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -12,9 +12,11 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "io/observations.h"
+#include "io/output_file.h"
 #include "table/builder.h"
 #include "table/emit_c.h"
 #include "table/grid.h"
+#include "table/import_lensfun.h"
 #include "table/table_image.h"
 #include "table/table_cmd.h"
 #include "zoomcal/zoomcal.h"
@@ -27,6 +29,8 @@ const char *const kUsage =
     "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json]\n"
     "       zoomcal table info TABLE.zct\n"
     "       zoomcal table check TABLE.zct --grid HELD_OUT.csv\n"
+    "       zoomcal table import-lensfun --maker M --model L --image-size WxH [--crop-factor C]\n"
+    "         [--r0 PX] -o GRID.csv   (a lens of lensfun's database; --help for more)\n"
     "\n"
     "Zoom/focus tables (tables/FORMAT.md): calibrated parameters at a grid of zoom x focus\n"
     "motor settings, interpolated by bicubic Hermite patches (lib: zc_table_lookup).\n"
@@ -39,26 +43,19 @@ const char *const kUsage =
     "    --symbol NAME      its C name (default zc_table_<OUT stem>)\n"
     "    --space S          auto (default), value or log for every channel\n"
     "    --method M         auto (default), natural, parabolic, akima or pchip\n"
+    "    --zoom-axis A      motor (default: motor units) or focal (the zoom values are focal\n"
+    "                       lengths, > 0, e.g. mm: each channel may then be interpolated over\n"
+    "                       1/zoom or log zoom, chosen by leave-one-out, on a refined axis)\n"
     "    --r0 PX            radius of zero radial distortion, pixels (default 200, the paper's)\n"
     "    --image-size WxH   image size in pixels (default unknown: 0x0)\n"
     "    --quiet            do not print the leave-one-out report\n"
     "    SOURCE_DATE_EPOCH  (environment) build date to record, for reproducible tables\n"
-    "lookup: every channel's value (and sigma) at a setting; outside the grid the setting is\n"
+    "lookup: every channel's value (its calibration sigma, and the builder's estimate of the\n"
+    "  interpolation error, both in the channel's units) at a setting; outside the grid the setting is\n"
     "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json).\n"
     "info: sizes, axes, channels and the provenance text.\n"
     "check: error per channel at held-out settings (any CSV of the GRID format, not\n"
     "  necessarily rectilinear): median and max, absolute and relative.\n";
-
-void write_file(const std::string &path, const void *data, size_t size)
-{
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    if (!f)
-        throw InputError(path + ": cannot open for writing");
-    f.write(static_cast<const char *>(data), std::streamsize(size));
-    f.close();
-    if (!f)
-        throw InputError(path + ": write error");
-}
 
 std::string build_date()
 {
@@ -85,7 +82,7 @@ std::string num(double v)
 
 int cmd_build(int argc, char **argv)
 {
-    cli::Args a(argc, argv, {"grid", "o", "emit-c", "symbol", "space", "method", "r0", "image-size"},
+    cli::Args a(argc, argv, {"grid", "o", "emit-c", "symbol", "space", "method", "r0", "image-size", "zoom-axis"},
                 {"quiet"});
     if (a.help()) {
         std::fputs(kUsage, stdout);
@@ -110,6 +107,11 @@ int cmd_build(int argc, char **argv)
                              "' is not auto, natural, parabolic, akima or pchip");
         opt.scheme = s;
     }
+    const std::string zoom_axis = a.str("zoom-axis", "motor");
+    if (zoom_axis == "focal")
+        opt.zoom_is_focal = true;
+    else if (zoom_axis != "motor")
+        throw UsageError("option --zoom-axis: '" + zoom_axis + "' is not motor or focal");
     opt.r0 = a.real("r0", 200);
     if (!(opt.r0 > 0))
         throw UsageError("option --r0: must be > 0 pixels");
@@ -123,6 +125,26 @@ int cmd_build(int argc, char **argv)
         opt.image_width = *w;
         opt.image_height = *h;
     }
+    // Every option is checked before anything is built or written (a bad --symbol or an
+    // --emit-c folder that does not exist leaves every previous output alone).
+    std::string c_path, h_path, symbol;
+    if (a.has("emit-c")) {
+        c_path = a.str("emit-c");
+        h_path = header_path_for(c_path);
+        symbol = a.str("symbol", default_symbol(c_path));
+        if (!valid_symbol(symbol))
+            throw UsageError("option --symbol: '" + symbol + "' is not a C identifier");
+    } else if (a.has("symbol")) {
+        throw UsageError("option --symbol needs --emit-c OUT.c");
+    }
+    // The temporaries are created now, in the targets' folders: a folder that does not exist or
+    // cannot be written is refused before the build.
+    io::StagedOutput zct(out_path);
+    std::optional<io::StagedOutput> c_out, h_out;
+    if (!c_path.empty()) {
+        c_out.emplace(c_path);
+        h_out.emplace(h_path);
+    }
     const std::string text = read_text_file(grid_path);
     const GridCsv csv = parse_grid_csv(text, grid_path);
     const Grid grid = to_grid(csv);
@@ -133,18 +155,22 @@ int cmd_build(int argc, char **argv)
     opt.date = build_date();
 
     const BuiltTable t = build_table(grid, opt);
-    write_file(out_path, t.image.data(), t.image.size());
-    if (a.has("emit-c")) {
-        const std::string c_path = a.str("emit-c"), h_path = header_path_for(c_path);
-        const std::string symbol = a.str("symbol", default_symbol(c_path));
+    zct.write(std::string_view(reinterpret_cast<const char *>(t.image.data()), t.image.size()));
+    if (c_out) {
         EmittedC c;
         try {
             c = emit_c(t.image, symbol, h_path.substr(h_path.find_last_of('/') + 1), t.provenance);
         } catch (const std::invalid_argument &e) {
             throw UsageError(std::string("option --symbol: ") + e.what());
         }
-        write_file(c_path, c.source.data(), c.source.size());
-        write_file(h_path, c.header.data(), c.header.size());
+        c_out->write(c.source);
+        h_out->write(c.header);
+    }
+    // All written: now every output goes into place together.
+    zct.commit();
+    if (c_out) {
+        c_out->commit();
+        h_out->commit();
     }
     if (!a.flag("quiet"))
         std::printf("%s%s: %zu bytes\n", t.provenance.c_str(), out_path.c_str(), t.image.size());
@@ -182,7 +208,7 @@ int cmd_lookup(int argc, char **argv)
                      num(zoom).c_str(), num(focus).c_str(), num(t.zoom[0]).c_str(),
                      num(t.zoom[t.n_zoom - 1]).c_str(), num(t.focus[0]).c_str(),
                      num(t.focus[t.n_focus - 1]).c_str());
-    std::ostringstream js, sig;
+    std::ostringstream js, sig, ie;
     if (a.flag("json"))
         js << "{\"zoom\": " << num(zoom) << ", \"focus\": " << num(focus)
            << ", \"clamped\": " << (clamped ? "true" : "false") << ", \"channels\": {";
@@ -191,23 +217,29 @@ int cmd_lookup(int argc, char **argv)
         const char *name;
         int has_sigma = 0;
         zc_table_channel_info(&t, int(c), &name, nullptr, &has_sigma);
-        zc_real s = 0;
+        zc_real s = 0, e = 0;
         if (has_sigma && zc_table_sigma(&t, int(c), zc_real(zoom), zc_real(focus), &s) < 0)
             has_sigma = 0;
+        const bool has_ie = zc_table_interp_error(&t, int(c), zc_real(zoom), zc_real(focus), &e) >= 0;
         if (a.flag("json")) {
             js << (c ? ", " : "") << "\"" << name << "\": " << num(double(v[c]));
             if (has_sigma)
                 sig << (any_sigma ? ", " : "") << "\"" << name << "\": " << num(double(s));
+            if (has_ie)
+                ie << (ie.tellp() > 0 ? ", " : "") << "\"" << name << "\": " << num(double(e));
         } else {
             std::printf("%-15s %s", name, num(double(v[c])).c_str());
             if (has_sigma)
                 std::printf("  (sigma %s)", num(double(s)).c_str());
+            if (has_ie)
+                std::printf("  (interpolation error ~%s)", num(double(e)).c_str());
             std::printf("\n");
         }
         any_sigma = any_sigma || has_sigma;
     }
     if (a.flag("json"))
-        std::printf("%s}, \"sigma\": {%s}}\n", js.str().c_str(), sig.str().c_str());
+        std::printf("%s}, \"sigma\": {%s}, \"interp_error\": {%s}}\n", js.str().c_str(),
+                    sig.str().c_str(), ie.str().c_str());
     return 0;
 }
 
@@ -221,7 +253,8 @@ int cmd_info(int argc, char **argv)
     const std::string path = table_arg(a);
     const TableImage image = TableImage::read(path);
     const zc_table &t = image.table();
-    std::printf("%s: zoomcal table v%u, %zu bytes, crc32 0x%08x\n", path.c_str(), ZC_TABLE_VERSION,
+    std::printf("%s: zoomcal table v%u, %zu bytes, crc32 0x%08x\n", path.c_str(),
+                unsigned(t.n_interp ? 2 : 1),
                 t.size, unsigned(zc_crc32(0, t.image, t.size - 8)));
     std::printf("grid: %u zoom x %u focus nodes; r0 %s px; image %s x %s px\n", t.n_zoom, t.n_focus,
                 num(double(t.r0)).c_str(), num(double(t.image_width)).c_str(),
@@ -290,8 +323,17 @@ int cmd_check(int argc, char **argv)
                 rel_err.push_back(e / std::fabs(row.values[k]));
         }
         const ErrorStats ab = error_stats(abs_err), rel = error_stats(rel_err);
-        std::printf("%-15s %5zu %14.6g %14.6g %11.3f%% %11.3f%%\n", csv.channels[k].c_str(), ab.n,
-                    ab.median, ab.max, 100 * rel.median, 100 * rel.max);
+        std::printf("%-15s %5zu %14.6g %14.6g", csv.channels[k].c_str(), ab.n, ab.median, ab.max);
+        // A relative error is defined only where the held-out value is not 0: "n/a" when it
+        // is 0 everywhere, the count of settings it covers when only some are.
+        if (rel.n == 0)
+            std::printf(" %12s %12s", "n/a", "n/a");
+        else
+            std::printf(" %11.3f%% %11.3f%%", 100 * rel.median, 100 * rel.max);
+        if (rel.n < ab.n)
+            std::printf("  (relative: %zu of %zu settings; held-out value 0 at the others)",
+                        rel.n, ab.n);
+        std::printf("\n");
     }
     if (clamped)
         std::printf("warning: %zu setting(s) outside the table were clamped to its edge\n", clamped);
@@ -319,7 +361,10 @@ int run_table_command(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (action == "check")
         return cmd_check(argc - 1, argv + 1);
-    throw UsageError("unknown action '" + action + "' (build, lookup, info or check)");
+    if (action == "import-lensfun")
+        return run_import_lensfun(argc - 1, argv + 1);
+    throw UsageError("unknown action '" + action +
+                     "' (build, lookup, info, check or import-lensfun)");
 }
 
 ZC_REGISTER_COMMAND(table, "table", "build, look up, describe and check zoom/focus tables",

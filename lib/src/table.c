@@ -195,7 +195,7 @@ int zc_table_open(zc_table *t, const void *buf, size_t len)
         return ZC_ERR_TRUNCATED;
     if (memcmp(b + HDR_MAGIC, ZC_TABLE_MAGIC, ZC_TABLE_MAGIC_SIZE) != 0)
         return ZC_ERR_MAGIC;
-    if (read_u32(b + HDR_VERSION) != ZC_TABLE_VERSION)
+    if (read_u32(b + HDR_VERSION) - 1u > ZC_TABLE_VERSION - 1u) /* 1 .. ZC_TABLE_VERSION */
         return ZC_ERR_VERSION;
     if (read_f64(b + HDR_BYTE_ORDER) != ZC_TABLE_BYTE_ORDER_CHECK)
         return ZC_ERR_BYTEORDER;
@@ -206,10 +206,14 @@ int zc_table_open(zc_table *t, const void *buf, size_t len)
     n_channels = read_u32(b + HDR_N_CHANNELS);
     n_sigma = read_u32(b + HDR_N_SIGMA);
     prov_size = read_u32(b + HDR_PROVENANCE_SIZE);
+    v.n_interp = read_u32(b + HDR_N_INTERP); /* v1: reserved, 0 */
     if (n_zoom == 0 || n_focus == 0 || n_channels == 0 || n_channels > ZC_TABLE_MAX_CHANNELS ||
         n_sigma > n_channels || prov_size < 8 || prov_size % 8 != 0 ||
-        read_u32(b + HDR_RESERVED) != 0)
+        (v.n_interp != 0 && (read_u32(b + HDR_VERSION) == 1u || v.n_interp != n_channels)))
         return ZC_ERR_SIZE;
+    /* The interpolation errors are stored as sigma slots n_sigma .. n_sigma + n_interp - 1. */
+    v.n_sigma = n_sigma;
+    n_sigma += v.n_interp;
     if (!zc_table_layout(n_zoom, n_focus, n_channels, n_sigma, prov_size, &lay) ||
         lay.total != total)
         return ZC_ERR_SIZE;
@@ -225,7 +229,6 @@ int zc_table_open(zc_table *t, const void *buf, size_t len)
     v.n_zoom = n_zoom;
     v.n_focus = n_focus;
     v.n_channels = n_channels;
-    v.n_sigma = n_sigma;
     v.zoom = (const double *)(const void *)(b + ZC_TABLE_HEADER_SIZE);
     v.focus = (const double *)(const void *)(b + lay.focus);
     v.channels = b + lay.desc;
@@ -247,7 +250,7 @@ int zc_table_open(zc_table *t, const void *buf, size_t len)
         return ZC_ERR_VALUE;
     if (!provenance_valid(b + lay.provenance, prov_size, &v.provenance_len))
         return ZC_ERR_VALUE;
-    if (!channels_valid(v.channels, n_channels, n_sigma))
+    if (!channels_valid(v.channels, n_channels, v.n_sigma))
         return ZC_ERR_CHANNEL;
 
     v.image_width = (zc_real)width;
@@ -481,7 +484,10 @@ static inline int channel_value(const zc_table *t, const cell *c, uint32_t chann
     zc_real g = patch(t, c, channel);
     if (channel_space(t, channel) == ZC_TABLE_SPACE_LOG)
         g = ZC_EXP(g);
-    if (!ZC_FINITE(g))
+    /* fx and fy are focal lengths: a value channel of that name interpolating to <= 0 (a
+       bad node, an overshoot) is an error, never a result. */
+    if (!ZC_FINITE(g) || (!(g > 0) && ((int)channel == t->field_channel[ZC_TABLE_FIELD_FX] ||
+                                       (int)channel == t->field_channel[ZC_TABLE_FIELD_FY])))
         return ZC_ERR_VALUE;
     *value = g;
     return ZC_OK;
@@ -595,13 +601,29 @@ int zc_table_lookup_fields(const zc_table *t, unsigned *mask)
     return ZC_OK;
 }
 
-int zc_table_sigma(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *sigma)
+/* Bilinear in the node values of sigma slot `slot` (a degenerate axis has tz or tf = 0). */
+static int slot_bilinear(const zc_table *t, uint32_t slot, zc_real zoom, zc_real focus,
+                         zc_real *out)
 {
     const double *s;
-    uint32_t slot;
     cell c;
     zc_real z0, z1;
-    int st;
+    const int st = locate_cell(t, zoom, focus, &c);
+    if (st < 0)
+        return st;
+    s = t->sigma + (size_t)slot * t->n_zoom * t->n_focus;
+    z0 = (1 - c.tf) * (zc_real)s[c.corner[0]] + c.tf * (zc_real)s[c.corner[1]];
+    z1 = (1 - c.tf) * (zc_real)s[c.corner[2]] + c.tf * (zc_real)s[c.corner[3]];
+    z0 = (1 - c.tz) * z0 + c.tz * z1;
+    if (!ZC_FINITE(z0))
+        return ZC_ERR_VALUE; /* rounding beyond the largest zc_real */
+    *out = z0;
+    return st;
+}
+
+int zc_table_sigma(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *sigma)
+{
+    uint32_t slot;
     if (t == NULL || sigma == NULL)
         return ZC_ERR_INVAL;
     if (!channel_ok(t, channel))
@@ -609,18 +631,19 @@ int zc_table_sigma(const zc_table *t, int channel, zc_real zoom, zc_real focus, 
     slot = read_u32(t->channels + (size_t)channel * ZC_TABLE_CHANNEL_DESC_SIZE + DESC_SIGMA_SLOT);
     if (slot == ZC_TABLE_NO_SIGMA)
         return ZC_ERR_NOSIGMA;
-    st = locate_cell(t, zoom, focus, &c);
-    if (st < 0)
-        return st;
-    /* Bilinear in the node sigmas (a degenerate axis has tz or tf = 0). */
-    s = t->sigma + (size_t)slot * t->n_zoom * t->n_focus;
-    z0 = (1 - c.tf) * (zc_real)s[c.corner[0]] + c.tf * (zc_real)s[c.corner[1]];
-    z1 = (1 - c.tf) * (zc_real)s[c.corner[2]] + c.tf * (zc_real)s[c.corner[3]];
-    z0 = (1 - c.tz) * z0 + c.tz * z1;
-    if (!ZC_FINITE(z0))
-        return ZC_ERR_VALUE; /* rounding beyond the largest zc_real */
-    *sigma = z0;
-    return st;
+    return slot_bilinear(t, slot, zoom, focus, sigma);
+}
+
+int zc_table_interp_error(const zc_table *t, int channel, zc_real zoom, zc_real focus,
+                          zc_real *error)
+{
+    if (t == NULL || error == NULL)
+        return ZC_ERR_INVAL;
+    if (!channel_ok(t, channel))
+        return ZC_ERR_CHANNEL;
+    if (t->n_interp == 0)
+        return ZC_ERR_NOSIGMA;
+    return slot_bilinear(t, t->n_sigma + (uint32_t)channel, zoom, focus, error);
 }
 
 int zc_table_channel(const zc_table *t, const char *name, int *channel)

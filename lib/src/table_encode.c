@@ -89,7 +89,7 @@ int zc_table_encode(const zc_table_spec *spec, void *buf, size_t cap, size_t *si
 
     memset(b, 0, lay.total);
     memcpy(b + HDR_MAGIC, ZC_TABLE_MAGIC, ZC_TABLE_MAGIC_SIZE);
-    put_u32(b + HDR_VERSION, ZC_TABLE_VERSION);
+    put_u32(b + HDR_VERSION, 1u); /* v2 (estimates) is written by the host builder */
     put_u32(b + HDR_TOTAL_SIZE, (uint32_t)lay.total);
     put_u32(b + HDR_N_ZOOM, spec->n_zoom);
     put_u32(b + HDR_N_FOCUS, spec->n_focus);

@@ -1,4 +1,4 @@
-/* Internal: byte layout of a v1 table image (tables/FORMAT.md). Not installed. */
+/* Internal: byte layout of a v1 or v2 table image (tables/FORMAT.md). Not installed. */
 #ifndef ZOOMCAL_TABLE_FORMAT_H
 #define ZOOMCAL_TABLE_FORMAT_H
 
@@ -14,7 +14,8 @@ enum {
     HDR_N_CHANNELS = 24,
     HDR_N_SIGMA = 28,
     HDR_PROVENANCE_SIZE = 32,
-    HDR_RESERVED = 36,
+    HDR_RESERVED = 36, /* v1: reserved, 0 */
+    HDR_N_INTERP = 36, /* v2: channels with interpolation-error estimates, 0 or all */
     HDR_BYTE_ORDER = 40,
     HDR_IMAGE_WIDTH = 48,
     HDR_IMAGE_HEIGHT = 56,

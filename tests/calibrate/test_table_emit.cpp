@@ -39,8 +39,10 @@ static void linked_array_opens_in_place_and_equals_the_zct_file(void **state)
     assert_int_equal(uintptr_t(zc_table_kth_table10) % ZC_TABLE_ALIGN, 0);
     assert_int_equal(zc_table_open(&t, zc_table_kth_table10, zc_table_kth_table10_size), ZC_OK);
     assert_true(t.image == zc_table_kth_table10); // a view, not a copy
-    assert_int_equal(t.n_zoom, 9);
-    assert_int_equal(t.n_focus, 7);
+    // 9 x 7 calibrated nodes, every cell's midpoint inserted (tables/FORMAT.md): 17 x 13.
+    assert_int_equal(t.n_zoom, 17);
+    assert_int_equal(t.n_focus, 13);
+    assert_int_equal(t.n_interp, 1); // v2: with the interpolation-error estimate
     const std::string file = zc::read_text_file(source_dir() + "/tables/kth-table10.zct");
     assert_int_equal(file.size(), zc_table_kth_table10_size);
     assert_memory_equal(file.data(), zc_table_kth_table10, file.size());

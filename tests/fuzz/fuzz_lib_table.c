@@ -8,7 +8,8 @@
  *
  * Invariants checked (abort on violation): open returns OK or a table error code; on an
  * opened table every lookup returns a known status, OK results are finite, log channels are
- * positive, lookups at nodes return OK or ZC_ERR_VALUE, and clamped lookups warn.
+ * positive, fx and fy positive, sigmas and interpolation errors (v2) finite and >= 0,
+ * lookups at nodes return OK or ZC_ERR_VALUE, and clamped lookups warn.
  */
 #include <math.h>
 #include <stdint.h>
@@ -63,6 +64,17 @@ static void exercise(const zc_table *t, zc_real zoom, zc_real focus, int at_node
             check(rc == ZC_ERR_NOSIGMA);
         if (rc >= 0)
             check(isfinite(v) && v >= 0);
+        rc = zc_table_interp_error(t, (int)c, zoom, focus, &v);
+        if (t->n_interp)
+            check(rc == ZC_OK || rc == ZC_WARN_CLAMPED || rc == ZC_ERR_VALUE);
+        else
+            check(rc == ZC_ERR_NOSIGMA);
+        if (rc >= 0)
+            check(isfinite(v) && v >= 0);
+        /* fx and fy (focal lengths) are never returned <= 0. */
+        rc = zc_table_eval(t, (int)c, zoom, focus, &v);
+        if (rc >= 0 && name[0] == 'f' && (name[1] == 'x' || name[1] == 'y') && name[2] == 0)
+            check(v > 0);
     }
     rc = zc_table_lookup(t, zoom, focus, &in);
     check(rc == ZC_OK || rc == ZC_WARN_CLAMPED || rc == ZC_ERR_VALUE || rc == ZC_ERR_CHANNEL);

@@ -518,7 +518,10 @@ static void every_malformed_table_has_its_own_error(void **state)
     b[3] ^= 1;
     assert_int_equal(open_mutated(size), ZC_ERR_MAGIC);
     RESET();
-    put_u32(b + 8, 2);
+    put_u32(b + 8, 3);
+    assert_int_equal(open_mutated(size), ZC_ERR_VERSION);
+    RESET();
+    put_u32(b + 8, 0);
     assert_int_equal(open_mutated(size), ZC_ERR_VERSION);
     RESET();
     for (int i = 0; i < 8; i++) /* 1.5 stored big-endian */
@@ -539,7 +542,7 @@ static void every_malformed_table_has_its_own_error(void **state)
         {28, 3},             /* more sigma slots than channels */
         {32, 12},            /* provenance size not a multiple of 8 */
         {32, 0},             /* no provenance section */
-        {36, 1},             /* reserved */
+        {36, 1},             /* reserved (v1) */
         {16, 0x40000000u},   /* counts whose sizes overflow */
         {ST_SIZE - 4, 1},    /* trailer padding */
     };
@@ -659,6 +662,105 @@ static void encode_refuses_what_would_not_open(void **state)
     assert_int_equal(zc_table_encode(NULL, image.bytes, IMAGE_CAP, &size), ZC_ERR_INVAL);
 }
 
+/* A v2 image by hand (tables/FORMAT.md): the v1 image of `spec` with `n_err` estimate slots
+   (the channel count, or a wrong count for the refusal test) of values e[slot][node] inserted
+   before the provenance, version 2 and the count at offset 36, the CRC recomputed. */
+static size_t encode_v2(const zc_table_spec *spec, const double *const *e, uint32_t n_err,
+                        uint32_t count_field)
+{
+    static unsigned char v1[IMAGE_CAP] __attribute__((aligned(8)));
+    zc_table t;
+    size_t size = 0, at, npc, out;
+    uint32_t k;
+    assert_int_equal(zc_table_encode(spec, v1, sizeof v1, &size), ZC_OK);
+    assert_int_equal(zc_table_open(&t, v1, size), ZC_OK);
+    npc = (size_t)t.n_zoom * t.n_focus;
+    at = (size_t)((const unsigned char *)t.provenance - v1);
+    memcpy(image.bytes, v1, at);
+    for (k = 0; k < n_err; k++)
+        memcpy(image.bytes + at + k * npc * 8, e[k], npc * 8); /* little-endian host */
+    out = at + n_err * npc * 8;
+    memcpy(image.bytes + out, v1 + at, size - 8 - at);
+    out += size - 8 - at;
+    memset(image.bytes + out, 0, 8);
+    out += 8;
+    put_u32(image.bytes + 8, 2);
+    put_u32(image.bytes + 12, (uint32_t)out);
+    put_u32(image.bytes + 36, count_field);
+    put_u32(image.bytes + out - 8, zc_crc32(0, image.bytes, out - 8));
+    return out;
+}
+
+/* Version 2: interpolation-error estimates per channel and node, read by
+   zc_table_interp_error (bilinear, like the sigmas); version 1 images still open and answer
+   ZC_ERR_NOSIGMA; a v2 count that is neither 0 nor the channel count is refused. */
+static void version_2_holds_interpolation_errors_and_version_1_still_opens(void **state)
+{
+    (void)state;
+    static double e0[NZ * NF], e1[NZ * NF], sg[NZ * NF];
+    const double *errs[2] = {e0, e1};
+    zc_table_channel_spec ch[2] = {{"fx", ZC_TABLE_SPACE_VALUE, node_data[0], NULL},
+                                   {"g", ZC_TABLE_SPACE_VALUE, node_data[1], sg}};
+    zc_table_spec spec;
+    zc_table t;
+    zc_real v;
+    size_t size = 0;
+    int i, j;
+    sample(smooth, zoom_axis, NZ, focus_axis, NF, node_data[0]);
+    for (i = 0; i < NZ * NF * 4; i++)
+        node_data[0][i] = node_data[0][i] * 0.01 + (i % 4 == 0 ? 1000 : 0); /* fx > 0 */
+    sample(smooth, zoom_axis, NZ, focus_axis, NF, node_data[1]);
+    for (i = 0; i < NZ; i++)
+        for (j = 0; j < NF; j++) {
+            e0[i * NF + j] = 0.5 * i;
+            e1[i * NF + j] = 2.0 * j;
+            sg[i * NF + j] = 7;
+        }
+    memset(&spec, 0, sizeof spec);
+    spec.n_zoom = NZ;
+    spec.n_focus = NF;
+    spec.zoom = zoom_axis;
+    spec.focus = focus_axis;
+    spec.n_channels = 2;
+    spec.channels = ch;
+    spec.r0 = 200;
+    size = encode_v2(&spec, errs, 2, 2);
+    assert_int_equal(zc_table_open(&t, image.bytes, size), ZC_OK);
+    assert_int_equal(t.n_interp, 2);
+    assert_int_equal(t.n_sigma, 1);
+    /* Nodes exactly; between them bilinear; the sigma slot is unaffected. */
+    assert_int_equal(zc_table_interp_error(&t, 0, (zc_real)zoom_axis[3], (zc_real)focus_axis[2], &v), ZC_OK);
+    assert_true(fabs((double)v - 1.5) < 1e-6);
+    assert_int_equal(zc_table_interp_error(&t, 1, (zc_real)zoom_axis[3],
+                                           (zc_real)(0.25 * focus_axis[2] + 0.75 * focus_axis[3]), &v),
+                     ZC_OK);
+    assert_true(fabs((double)v - 5.5) < 1e-5);
+    assert_int_equal(zc_table_sigma(&t, 1, (zc_real)zoom_axis[3], (zc_real)focus_axis[2], &v), ZC_OK);
+    assert_true(fabs((double)v - 7) < 1e-6);
+    assert_int_equal(zc_table_interp_error(&t, 2, 0, 0, &v), ZC_ERR_CHANNEL);
+    assert_int_equal(zc_table_interp_error(&t, 0, 0, 0, NULL), ZC_ERR_INVAL);
+    assert_int_equal(zc_table_interp_error(&t, 0, (zc_real)(zoom_axis[NZ - 1] + 5), 0, &v),
+                     ZC_WARN_CLAMPED);
+    /* A count other than 0 or the channel count; a count in a v1 image; a negative estimate. */
+    size = encode_v2(&spec, errs, 1, 1);
+    assert_int_equal(zc_table_open(&t, image.bytes, size), ZC_ERR_SIZE);
+    size = encode_v2(&spec, errs, 2, 2);
+    put_u32(image.bytes + 8, 1);
+    put_u32(image.bytes + size - 8, zc_crc32(0, image.bytes, size - 8));
+    assert_int_equal(zc_table_open(&t, image.bytes, size), ZC_ERR_SIZE);
+    e1[5] = -1;
+    size = encode_v2(&spec, errs, 2, 2);
+    assert_int_equal(zc_table_open(&t, image.bytes, size), ZC_ERR_VALUE);
+    e1[5] = 0;
+    /* Version 1, as zc_table_encode writes it: no estimates. */
+    assert_int_equal(zc_table_encode(&spec, image.bytes, sizeof image.bytes, &size), ZC_OK);
+    assert_int_equal(image.bytes[8], 1);
+    assert_int_equal(zc_table_open(&t, image.bytes, size), ZC_OK);
+    assert_int_equal(t.n_interp, 0);
+    assert_int_equal(zc_table_interp_error(&t, 0, 0, 0, &v), ZC_ERR_NOSIGMA);
+    assert_int_equal(zc_table_sigma(&t, 1, (zc_real)zoom_axis[3], (zc_real)focus_axis[2], &v), ZC_OK);
+}
+
 static void crc32_matches_the_standard_check_value(void **state)
 {
     (void)state;
@@ -692,6 +794,7 @@ int main(void)
         cmocka_unit_test(every_malformed_table_has_its_own_error),
         cmocka_unit_test(encode_refuses_what_would_not_open),
         cmocka_unit_test(crc32_matches_the_standard_check_value),
+        cmocka_unit_test(version_2_holds_interpolation_errors_and_version_1_still_opens),
     };
     return cmocka_run_group_tests_name("lib/table", tests, NULL, NULL);
 }

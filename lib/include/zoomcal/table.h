@@ -53,7 +53,9 @@ extern "C" {
 /* Format constants (tables/FORMAT.md). */
 #define ZC_TABLE_MAGIC "ZCTABLE\032"   /* 8 bytes at offset 0 (the terminating NUL is not stored) */
 #define ZC_TABLE_MAGIC_SIZE 8
-#define ZC_TABLE_VERSION 1u            /* the only version this library reads */
+#define ZC_TABLE_VERSION 2u            /* the newest version; this library reads 1 and 2.
+                                          zc_table_encode writes 1; `zoomcal table build`
+                                          writes 2 (1 plus interpolation-error estimates) */
 #define ZC_TABLE_ALIGN 8               /* required alignment of the buffer, bytes */
 #define ZC_TABLE_HEADER_SIZE 72        /* bytes of the fixed header */
 #define ZC_TABLE_CHANNEL_DESC_SIZE 24  /* bytes per channel descriptor */
@@ -96,11 +98,13 @@ typedef struct zc_table {
     uint32_t n_zoom, n_focus;     /* axis lengths, >= 1 */
     uint32_t n_channels;          /* 1 .. ZC_TABLE_MAX_CHANNELS */
     uint32_t n_sigma;             /* channels with node sigmas, 0 .. n_channels */
+    uint32_t n_interp;            /* channels with interpolation-error estimates: 0 or n_channels
+                                     (v2; stored as sigma slots n_sigma .. n_sigma + n_interp - 1) */
     const double *zoom;           /* n_zoom zoom settings, strictly increasing */
     const double *focus;          /* n_focus focus settings, strictly increasing */
     const unsigned char *channels; /* n_channels descriptors of ZC_TABLE_CHANNEL_DESC_SIZE bytes */
     const double *nodes;          /* [channel][zoom][focus][ZC_TABLE_NODE_WORDS] */
-    const double *sigma;          /* [slot][zoom][focus], NULL when n_sigma == 0 */
+    const double *sigma;          /* [slot][zoom][focus], NULL when n_sigma + n_interp == 0 */
     const char *provenance;       /* NUL-terminated UTF-8 text */
     size_t provenance_len;        /* strlen(provenance) */
     zc_real image_width, image_height; /* pixels (0 when the builder was not told) */
@@ -116,18 +120,20 @@ typedef struct zc_table {
  *   ZC_ERR_ALIGN      buf not 8-byte aligned
  *   ZC_ERR_TRUNCATED  len smaller than the fixed header
  *   ZC_ERR_MAGIC      first 8 bytes are not ZC_TABLE_MAGIC
- *   ZC_ERR_VERSION    version is not ZC_TABLE_VERSION
+ *   ZC_ERR_VERSION    version is neither 1 nor 2 (ZC_TABLE_VERSION)
  *   ZC_ERR_BYTEORDER  the byte-order check double does not read as 1.5 on this machine
  *   ZC_ERR_SIZE       axis or channel counts zero or too large, more sigma slots than
- *                     channels, provenance size not a positive multiple of 8, reserved or
+ *                     channels, an interpolation-error count (v2) other than 0 or the
+ *                     channel count, provenance size not a positive multiple of 8, reserved or
  *                     padding fields not zero, or the header's total size not equal to the
  *                     sum of the sections (all computed without integer overflow)
  *   ZC_ERR_TRUNCATED  len smaller than the header's total size
  *   ZC_ERR_CRC        CRC-32 of the image does not match its stored CRC
  *   ZC_ERR_AXIS       an axis value or step not finite, or the axis not strictly increasing
  *                     (in the float build: also after conversion to float)
- *   ZC_ERR_VALUE      r0 <= 0, image size negative, a node value, derivative or sigma not
- *                     finite (or beyond float range in the float build), a sigma < 0,
+ *   ZC_ERR_VALUE      r0 <= 0, image size negative, a node value, derivative, sigma or
+ *                     interpolation error not finite (or beyond float range in the float
+ *                     build), a sigma or interpolation error < 0,
  *                     provenance not NUL-terminated and zero-padded within its section
  *   ZC_ERR_CHANNEL    a channel name empty, too long, not NUL-padded, not [A-Za-z0-9_] or
  *                     duplicated; an unknown space; sigma slots not 0, 1, ... in channel order
@@ -142,7 +148,8 @@ int zc_table_open(zc_table *t, const void *buf, size_t len);
  * differs from its single node). ZC_ERR_INVAL for NULL pointers or a non-finite zoom or focus;
  * ZC_ERR_CHANNEL for a channel index outside 0 .. n_channels-1; ZC_ERR_VALUE if the result
  * is not finite (an overflow: only with extreme stored numbers, or beyond float range in the
- * float build).
+ * float build), or if the channel is named fx or fy (a focal length, pixels) and its value
+ * is <= 0.
  */
 int zc_table_eval(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *value);
 
@@ -182,6 +189,19 @@ int zc_table_lookup_fields(const zc_table *t, unsigned *mask);
  * stores no sigma for that channel.
  */
 int zc_table_sigma(const zc_table *t, int channel, zc_real zoom, zc_real focus, zc_real *sigma);
+
+/*
+ * Estimated interpolation error of a channel at a motor setting: the builder's prediction of
+ * |looked-up value - true value| there that comes from interpolating between the calibrated
+ * settings (not the calibration's own noise, which is zc_table_sigma), in the channel's units
+ * (pixels for fx, ...; not its interpolation space). 0 at the calibrated settings, largest
+ * between them. From the leave-one-out errors the builder measured (tables/FORMAT.md); read
+ * as a 1-sigma-like scale: about half of the actual errors are below it. Bilinear in node
+ * values stored in the image (v2). Clamping and errors as zc_table_eval (ZC_ERR_VALUE if the
+ * result is not finite); ZC_ERR_NOSIGMA when the table has no estimates (a v1 image).
+ */
+int zc_table_interp_error(const zc_table *t, int channel, zc_real zoom, zc_real focus,
+                          zc_real *error);
 
 /*
  * Index of the channel called `name` (exact, case-sensitive match). ZC_ERR_CHANNEL when there
@@ -244,6 +264,7 @@ typedef struct zc_table_spec {
  * unspecified.
  */
 int zc_table_encode(const zc_table_spec *spec, void *buf, size_t cap, size_t *size);
+
 
 /*
  * CRC-32 (IEEE 802.3 / zlib polynomial 0xEDB88320, reflected, initial and final XOR
