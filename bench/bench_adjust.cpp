@@ -35,8 +35,12 @@ extern "C" {
 #include <mrcal/mrcal.h>
 }
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "adjust/initial.h"
 #include "adjust/opencv_export.h"
+#include "io/observations.h"
 #include "simulate/scenarios.h"
 
 using namespace zc;
@@ -300,7 +304,56 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
     return o;
 }
 
-int main()
+// `zoomcal calibrate` as a whole process (start, read OBS.csv, initial values, adjust, robust
+// start, data snooping, the OpenCV re-adjustment, write RESULT.yaml) on the observations of `p`,
+// written with their sigma: median wall time of `repeats` runs, ms; -1 when it fails.
+static double calibrate_process_ms(const Problem &p, double sigma, int repeats, const char *zoomcal)
+{
+    std::vector<Observation> obs;
+    for (const auto &im : p.images)
+        for (const auto &pt : im.points) {
+            Observation o;
+            o.image = im.name;
+            o.point = pt.point;
+            o.X = pt.X(0), o.Y = pt.X(1), o.Z = pt.X(2);
+            o.x = pt.x(0), o.y = pt.x(1);
+            o.sigma = sigma;
+            obs.push_back(o);
+        }
+    char dir[] = "/tmp/zc_bench_calibrate_XXXXXX";
+    if (!mkdtemp(dir))
+        return -1;
+    const std::string csv = std::string(dir) + "/obs.csv", yaml = std::string(dir) + "/result.yaml";
+    FILE *f = std::fopen(csv.c_str(), "w");
+    if (!f)
+        return -1;
+    const std::string text = format_observations(obs, 700, 700);
+    std::fwrite(text.data(), 1, text.size(), f);
+    std::fclose(f);
+    std::vector<double> t;
+    for (int r = 0; r < repeats; r++) {
+        const double t0 = now_ns();
+        const pid_t pid = fork();
+        if (pid == 0) {
+            if (std::freopen("/dev/null", "w", stdout) && std::freopen("/dev/null", "w", stderr))
+                execl(zoomcal, zoomcal, "calibrate", "--observations", csv.c_str(), "-o", yaml.c_str(), (char *)nullptr);
+            _exit(127);
+        }
+        int status = 0;
+        if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            std::fprintf(stderr, "bench_adjust: %s calibrate failed (status %d)\n", zoomcal, status);
+            return -1;
+        }
+        t.push_back((now_ns() - t0) * 1e-6);
+    }
+    std::sort(t.begin(), t.end());
+    std::remove(csv.c_str());
+    std::remove(yaml.c_str());
+    rmdir(dir);
+    return t[t.size() / 2];
+}
+
+int main(int, char **argv)
 {
     // Large blocks come from the heap and stay there: without this, glibc returns mrcal's
     // per-call multi-megabyte buffers to the kernel (mmap), and each call pays the page
@@ -351,6 +404,20 @@ int main()
                             (r.ns - r.init_ns) / (z.ns - z.init_ns), z.rms, c.rms, r.rms,
                             100 * (c.rms - z.rms) / z.rms, 100 * (r.rms - z.rms) / z.rms, z.err[0], z.err[1], z.err[2],
                             z.err[3], c.err[0], c.err[1], c.err[2], c.err[3], r.err[0], r.err[1], r.err[2], r.err[3]);
+                if (planar && distortion && m == 80) {
+                    // The figure: the command a user runs, as a process, no slower than
+                    // mrcal's optimizer alone on the same data.
+                    std::string zc_bin = argv[0];
+                    zc_bin = zc_bin.substr(0, zc_bin.find_last_of('/') + 1) + "../bin/zoomcal";
+                    const double proc = access(zc_bin.c_str(), X_OK) == 0 ? calibrate_process_ms(p, 0.2, 5, zc_bin.c_str()) : -1;
+                    if (proc > 0)
+                        std::printf("%-11s %-7s %3d  zoomcal calibrate as a process (start, read, adjust, snoop, OpenCV "
+                                    "re-adjustment, write): %.1f ms median of 5; mrcal's optimizer alone %.1f ms; "
+                                    "process/mrcal %.2f\n",
+                                    "board12x12", "5-term", m, proc, r.ns * 1e-6, proc / (r.ns * 1e-6));
+                    else
+                        std::printf("zoomcal calibrate process: %s not built or failed\n", zc_bin.c_str());
+                }
                 if (m == 20) {
                     t20[0] = z.ns;
                     t20[1] = c.ns;

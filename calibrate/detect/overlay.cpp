@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli/command.h"
+#include "io/image_codec.h"
 #include "io/output_file.h"
 
 namespace zc {
