@@ -84,6 +84,7 @@ int zcfw_axes_load(const char *path, zcfw_axis axes[ZCFW_AXIS_COUNT],
 {
     char line[512];
     unsigned lineno = 0;
+    uint8_t seen[ZCFW_AXIS_COUNT] = {0};
     FILE *f = fopen(path, "r");
     if (f == NULL) {
         snprintf(err, cap, "%s: cannot open axis config (%s)", path, strerror(errno));
@@ -108,8 +109,15 @@ int zcfw_axes_load(const char *path, zcfw_axis axes[ZCFW_AXIS_COUNT],
             return ZCFW_ERR_SYNTAX;
         }
         if (rc == 1) {
+            if (seen[axis]) { /* one row per axis: a second one would silently win */
+                fclose(f);
+                snprintf(err, cap, "%s:%u: a second %s row (one row per axis)", path, lineno,
+                         zcfw_axis_name(axis));
+                return ZCFW_ERR_SYNTAX;
+            }
             axes[axis] = ax;
             has[axis] = 1;
+            seen[axis] = 1;
         }
     }
     fclose(f);

@@ -148,13 +148,15 @@ int zcfw_source_open(zcfw_source *s, const zcfw_source_opts *o)
     if (o->axes_file != NULL &&
         (rc = zcfw_axes_load(o->axes_file, s->axis, s->has_axis, s->err, sizeof s->err)) != ZCFW_OK)
         return rc;
-    /* usage checks before any device is touched: norm needs end stops for every
-     * measured axis, --home an index line */
+    /* usage checks before any device is touched: norm needs end stops and steps the counts per
+     * step of every measured axis (never an assumed 1 count per step), --home an index line */
     for (int a = 0; a < ZCFW_AXIS_COUNT; a++) {
         int measured = o->port == NULL ? o->axis[a].enabled : (a < 2 || o->lens_iris);
-        if (measured && s->units == ZCFW_UNITS_NORM && !s->has_axis[a]) {
-            snprintf(s->err, sizeof s->err, "--units norm needs end stops for %s: give --axes FILE "
-                     "with a %s row", zcfw_axis_name(a), zcfw_axis_name(a));
+        if (measured && s->units != ZCFW_UNITS_COUNTS && !s->has_axis[a]) {
+            snprintf(s->err, sizeof s->err, "--units %s needs %s for %s: give --axes FILE with a %s row",
+                     s->units == ZCFW_UNITS_NORM ? "norm" : "steps",
+                     s->units == ZCFW_UNITS_NORM ? "end stops" : "counts per step", zcfw_axis_name(a),
+                     zcfw_axis_name(a));
             return ZCFW_ERR_INVAL;
         }
     }

@@ -112,6 +112,11 @@ static void axes_config_round_trips_and_names_bad_lines(void **state)
     char expect[160];
     snprintf(expect, sizeof expect, "%s:3: need lo < hi", path);
     assert_non_null(strstr(err, expect));
+    /* One row per axis: a second zoom row is refused, never silently the one that wins. */
+    write_file(path, "axis,lo,hi,counts_per_step\nzoom,0,100,1\nfocus,0,10,1\nzoom,0,200,2\n");
+    assert_int_equal(zcfw_axes_load(path, back, hb, err, sizeof err), ZCFW_ERR_SYNTAX);
+    snprintf(expect, sizeof expect, "%s:4: a second zoom row", path);
+    assert_non_null(strstr(err, expect));
     assert_int_equal(zcfw_axes_load("/nonexistent/axes.csv", back, hb, err, sizeof err), ZCFW_ERR_IO);
     assert_non_null(strstr(err, "/nonexistent/axes.csv"));
 }

@@ -273,6 +273,22 @@ static void open_errors_name_the_chip_and_line(void **s)
     assert_int_equal(released, requested);
 }
 
+static void units_steps_without_an_axis_config_is_refused(void **s)
+{
+    (void)s;
+    char err[256];
+    zcfw_source_opts o;
+    zcfw_source src;
+    sim_reset();
+    zcfw_source_opts_init(&o);
+    assert_int_equal(zcfw_source_option(&o, "--chip", "gpiochip-sim", err, sizeof err), 1);
+    assert_int_equal(zcfw_source_option(&o, "--zoom", "3,4", err, sizeof err), 1);
+    assert_int_equal(zcfw_source_option(&o, "--units", "steps", err, sizeof err), 1);
+    /* Refused before any device is opened: never an assumed 1 count per step. */
+    assert_int_equal(zcfw_source_open(&src, &o), ZCFW_ERR_INVAL);
+    assert_non_null(strstr(src.err, "--units steps needs counts per step for zoom"));
+}
+
 static void source_homes_on_index_and_normalizes_with_end_stops(void **s)
 {
     (void)s;
@@ -332,6 +348,7 @@ int main(void)
         cmocka_unit_test(two_motors_decode_through_per_line_queues),
         cmocka_unit_test(queue_overflow_shows_up_as_errors_not_guesses),
         cmocka_unit_test(open_errors_name_the_chip_and_line),
+        cmocka_unit_test(units_steps_without_an_axis_config_is_refused),
         cmocka_unit_test(source_homes_on_index_and_normalizes_with_end_stops),
     };
     return cmocka_run_group_tests_name("firmware_tools/gpio_sim", tests, NULL, NULL);
