@@ -158,14 +158,19 @@ Result read_result(const std::string &path)
         rd.integer(fs["equations"], "equations", &r.equations);
         rd.integer(fs["unknowns"], "unknowns", &r.unknowns);
         rd.integer(fs["redundancy"], "redundancy", &r.redundancy);
-        for (const auto &n : rd.seq(fs["parameters"], "parameters"))
-            r.parameters.push_back(rd.text(n, "parameters"));
-        cv::FileNode cn = fs["correlation"];
+        // The correlation of every free parameter (calibrate --full-covariance), else that of the
+        // free intrinsics, which RESULT.yaml always has.
+        const bool full = !fs["correlation"].empty() && !fs["correlation"].isNone();
+        const char *names_key = full ? "parameters" : "intrinsics_free";
+        const char *corr_key = full ? "correlation" : "intrinsics_correlation";
+        for (const auto &n : rd.seq(fs[names_key], names_key))
+            r.parameters.push_back(rd.text(n, names_key));
+        cv::FileNode cn = fs[corr_key];
         if (!cn.empty() && !cn.isNone()) {
             cv::Mat m;
             cn >> m;
             if (m.empty() || m.rows != m.cols || int(r.parameters.size()) != m.rows)
-                throw InputError(path + ": key 'correlation' must be a square matrix over 'parameters' (" +
+                throw InputError(path + ": key '" + corr_key + "' must be a square matrix over '" + names_key + "' (" +
                                  std::to_string(r.parameters.size()) + " names)");
             m.convertTo(m, CV_64F);
             r.correlation.resize(m.rows, m.cols);
@@ -194,13 +199,25 @@ Result read_result(const std::string &path)
             rd.integer(n["points"], key + ".points", &im.points);
             r.images.push_back(im);
         }
+        // Residuals and blunders name their image by its index into `images` (or, in files
+        // written before, by its name).
+        auto image_of = [&](const cv::FileNode &n, const std::string &key) {
+            if (n.isInt()) {
+                const int j = int(n);
+                if (j < 0 || j >= int(r.images.size()))
+                    throw InputError(path + ": key '" + key + "' is image " + std::to_string(j) + ", but 'images' has " +
+                                     std::to_string(r.images.size()));
+                return r.images[size_t(j)].name;
+            }
+            return rd.text(n, key);
+        };
         cv::FileNode res = rd.seq(fs["residuals"], "residuals");
         r.has_residuals = !res.empty() && !res.isNone();
         k = 0;
         for (const auto &n : res) {
             const std::string key = "residuals[" + std::to_string(k++) + "]";
             ResultResidual v;
-            v.image = rd.text(n["image"], key + ".image");
+            v.image = image_of(n["image"], key + ".image");
             v.point = rd.text(n["point"], key + ".point");
             rd.number(n["vx"], key + ".vx", &v.vx, true);
             rd.number(n["vy"], key + ".vy", &v.vy, true);
@@ -216,7 +233,7 @@ Result read_result(const std::string &path)
         for (const auto &n : bl) {
             const std::string key = "removed_blunders[" + std::to_string(k++) + "]";
             ResultBlunder b;
-            b.image = rd.text(n["image"], key + ".image");
+            b.image = image_of(n["image"], key + ".image");
             b.point = rd.text(n["point"], key + ".point");
             rd.number(n["w"], key + ".w", &b.w);
             rd.number(n["vx"], key + ".vx", &b.vx);

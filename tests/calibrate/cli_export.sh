@@ -50,7 +50,7 @@ done
 expect 2 "alpha" "$zc" calibrate --observations "$d/obs.csv" --alpha 1.5 -o "$d/x.yaml"
 # The observations' sigmas claimed 10 times too small: sigma0 ~ 10, a warning; --strict: exit 1,
 # RESULT.yaml left alone, the result beside it as .rejected.yaml.
-awk -F, 'NR>1{$8=0.02}1' OFS=, "$d/obs.csv" >"$d/small.csv"
+awk -F, '!/^#/ && $1 != "image" {$8=0.02}1' OFS=, "$d/obs.csv" >"$d/small.csv"
 expect 0 "warning: sigma0 = .* times too small" "$zc" calibrate --observations "$d/small.csv" --image-size 700x700 \
   -o "$d/small.yaml"
 grep -q "times too small" "$d/small.yaml" || fail "the warning is not recorded in RESULT.yaml"
