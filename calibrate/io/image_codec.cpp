@@ -273,7 +273,7 @@ ImageHeader image_header_of(const std::string &b, const std::string &path)
         PngReadState s{reinterpret_cast<const unsigned char *>(b.data()), b.size(), 0, {0}, {}};
         PngPlan plan{};
         if (!png_run(s, plan, nullptr))
-            throw InputError(path + ": PNG header: " + s.message);
+            throw InputError(path + ": cannot decode the PNG header: " + s.message);
         h.format = "png";
         h.width = int(std::min<png_uint_32>(plan.width, 0x7fffffff));
         h.height = int(std::min<png_uint_32>(plan.height, 0x7fffffff));
@@ -283,7 +283,7 @@ ImageHeader image_header_of(const std::string &b, const std::string &path)
     } else if (is_jpeg(b)) {
         JpegError err;
         if (!jpeg_run(b, err, h.width, h.height, h.channels, nullptr))
-            throw InputError(path + ": JPEG header: " + err.message);
+            throw InputError(path + ": cannot decode the JPEG header: " + err.message);
         h.format = "jpeg";
     } else if (is_pgm(b)) {
         const PgmHeader p = parse_pgm_header(b, path);
@@ -292,7 +292,7 @@ ImageHeader image_header_of(const std::string &b, const std::string &path)
         h.height = int(p.height);
         h.bit_depth = p.maxval > 255 ? 16 : 8;
     } else {
-        throw InputError(path + ": not a PNG, JPEG or PGM image (unknown signature)");
+        throw InputError(path + ": cannot decode: not a PNG, JPEG or PGM image (unknown signature)");
     }
     return h;
 }

@@ -56,7 +56,7 @@ check(result_names == names, "view names in the order of RESULT.yaml's images")
 views = {}
 order = []
 with open(obs_path, newline="") as f:
-    for row in csv.DictReader(f):
+    for row in csv.DictReader(line for line in f if not line.startswith("#")):  # "# image_size: WxH"
         im = row["image"]
         if (im, row["point"]) in removed:
             continue
