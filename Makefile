@@ -227,14 +227,15 @@ $(BUILD)/obj/tests/fuzz/replay_main.o: tests/fuzz/replay_main.c | $(DEPS)
 # `make test`: both variants (plain, and ASan+UBSan in build/san) built and run at the same time,
 # every test program a make job of its own (`<binary>.ran`), so tests start as soon as they are
 # built and the cores stay busy. Without -j on the command line, JOBS jobs (all cores); each
-# test's output is printed as one block when it ends (scripts/run-test.sh), then a summary.
+# test's output is printed as one block when it ends (scripts/run-test.sh), then a summary; -k: a
+# failing check does not stop the others.
 test: | $(DEPS_ALL)
 	@j=$$(case " $(MAKEFLAGS) " in *" -j"*) ;; *) echo -j$(JOBS);; esac); \
 	  $(MAKE) $$j --no-print-directory NODEPS=1 test-variants
 
 test-variants:
-	@$(MAKE) --no-print-directory -Otarget NODEPS=1 BUILD=build run-tests & plain=$$!; \
-	  $(MAKE) --no-print-directory -Otarget NODEPS=1 BUILD=build/san SAN=1 run-tests & san=$$!; \
+	@$(MAKE) --no-print-directory -k -Otarget NODEPS=1 BUILD=build run-tests & plain=$$!; \
+	  $(MAKE) --no-print-directory -k -Otarget NODEPS=1 BUILD=build/san SAN=1 run-tests & san=$$!; \
 	  rc=0; wait $$plain || rc=1; wait $$san || rc=1; exit $$rc
 
 TEST_RUNS := $(TEST_BINS:%=%.ran)

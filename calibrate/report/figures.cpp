@@ -770,6 +770,11 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
                 nodes.push_back({g.zoom[i], g.focus[j], g.values[c][g.node(i, j)], 100 * loo[g.node(i, j)], ly});
             }
         const std::string tag = std::to_string(k);
+        // A grid with no interior node (2 settings on an axis) has no leave-one-out error to
+        // label; gnuplot refuses a labels plot whose every point is NaN.
+        bool any_loo = false;
+        for (const auto &nd : nodes)
+            any_loo = any_loo || std::isfinite(nd[3]);
         s << panel_reset() << "set title "
           << quote(channel_label(g.channels[c]) + (ch.relative ? "" : ", LOO relative to its largest |value|")) << "\n";
         s << datablock("$n" + tag, nodes) << "set style textbox opaque noborder\n";
@@ -797,8 +802,11 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
               << axis("y", lo - pad, hi + pad, channel_label(g.channels[c]), 5);
             const int col = along_zoom ? 1 : 2;
             s << "plot $c" << tag << " using 1:2 with lines lt 1 notitle, $n" << tag << " using " << col
-              << ":3 with points lt 2 pt 7 ps 1.0 notitle, $n" << tag << " using " << col
-              << ":3:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed offset 0,1.1 font ',10' notitle\n";
+              << ":3 with points lt 2 pt 7 ps 1.0 notitle";
+            if (any_loo)
+                s << ", $n" << tag << " using " << col
+                  << ":3:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed offset 0,1.1 font ',10' notitle";
+            s << "\n";
         } else {
             std::vector<std::vector<double>> grid;
             double lo = INFINITY, hi = -INFINITY;
@@ -830,9 +838,12 @@ FigureSpec table_surfaces(const table::Grid &g, const TableInput &t)
             s << "set palette defined (0 '#f7fbff', 1 '#c6dbef', 2 '#6baed6', 3 '#2171b5', 4 '#08306b')\n";
             s << datablock("$s" + tag, grid);
             s << "plot $s" << tag << " using 1:2:3 with image notitle, $n" << tag
-              << " using 1:2 with points pt 1 ps 1.6 lw 2 lc rgb '#D55E00' notitle, $n" << tag
-              << " using 1:5:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed font ',10' "
-                 "tc rgb '#000000' notitle\n";
+              << " using 1:2 with points pt 1 ps 1.6 lw 2 lc rgb '#D55E00' notitle";
+            if (any_loo)
+                s << ", $n" << tag
+                  << " using 1:5:($4 == $4 ? sprintf('%.3g %%', $4) : '') with labels boxed font ',10' "
+                     "tc rgb '#000000' notitle";
+            s << "\n";
         }
     }
     s << "unset multiplot\n";
