@@ -282,6 +282,15 @@ Parameters initial_values(const Problem &problem, ImageSize size)
 
 namespace {
 
+bool any_set_aside(const std::vector<std::vector<char>> &inlier)
+{
+    for (const auto &im : inlier)
+        for (char k : im)
+            if (!k)
+                return true;
+    return false;
+}
+
 Parameters robust_first_pass(const Problem &problem, const Parameters &start,
                              const std::vector<std::vector<char>> &inlier)
 {
@@ -308,6 +317,7 @@ Parameters robust_first_pass(const Problem &problem, const Parameters &start,
         opt.statistics = false;
         opt.max_iterations = 30;
         Parameters p = start;
+        double least_weight = 1; // the smallest Cauchy factor of the last reweighting
         try {
             for (int round = 0; round < 6; round++) {
                 Result r = adjust(w, p, opt);
@@ -335,13 +345,23 @@ Parameters robust_first_pass(const Problem &problem, const Parameters &start,
                 double s = 1.4826 * median(e) / std::sqrt(2.0);
                 if (!(s > 0) || !std::isfinite(s))
                     break; // exact data: nothing to reweight
+                least_weight = 1;
                 for (size_t j = 0; j < problem.images.size(); j++)
                     for (size_t i = 0; i < problem.images[j].points.size(); i++) {
                         double t = ek[j][i] / (kCauchy * s);
                         double f = std::isfinite(t) ? 1 / (1 + t * t) : 0;
+                        least_weight = std::min(least_weight, f);
                         w.images[j].points[i].weight = problem.images[j].points[i].weight * std::max(f, kFloor);
                     }
             }
+            // No point was found far out (every point within about 7 robust sigmas, weight
+            // > 0.1) and the consensus step set none aside: the data show no gross blunder, and
+            // the closed form is the better start. The reweighted estimate, with distortion held
+            // at zero, can sit far along a weakly determined direction (one image at the tele
+            // end: x0 correlated 0.99 with beta), where the least squares needs many more
+            // iterations to come back.
+            if (least_weight > 0.1 && !any_set_aside(inlier))
+                return start;
             return p;
         } catch (const InputError &) {
             continue; // not determined with this free set (or a point behind the camera): next

@@ -192,7 +192,7 @@ void a_huge_image_is_refused_from_its_header_within_2_s(void **state)
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     unlink(path);
     std::printf("20000 x 20000 PNG refused in %.4f s: %s\n", s, m.c_str());
-    assert_true(contains(m, "image of 20000 x 20000 pixels, more than the limit of 200000000"));
+    assert_true(contains(m, "image is 20000x20000 = 400000000 pixels, above the limit of 200000000"));
     assert_true(contains(m, "--max-image-pixels"));
     // The bound the brief sets: answered within 2 s (the header check reads 512 bytes; decoding
     // would allocate 400 MB and take seconds).

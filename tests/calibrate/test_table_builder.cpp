@@ -237,7 +237,7 @@ static void grid_errors_name_the_file_row_and_column(void **state)
     expect_input_error(parse("zoom,focus,fx,sigma_fy\n1,1,1,1\n"), {"column 4 (sigma_fy)", "no channel 'fy'"});
     expect_input_error(parse("zoom,focus,a_very_long_name\n1,1,1\n"), {"column 3 (a_very_long_name)", "15"});
     expect_input_error(parse("zoom,focus,fx\n1,1,1\n\n# note\n2,1,abc\n"),
-                       {"GRID.csv:5: column 3 (fx)", "'abc'", "not a finite number"});
+                       {"GRID.csv:5: column 3 (fx)", "'abc'", "is not a number"});
     expect_input_error(parse("zoom,focus,fx\n1,1,\n"), {"GRID.csv:2: column 3 (fx)", "empty"});
     expect_input_error(parse("zoom,focus,fx\n1,nan,1\n"), {"GRID.csv:2: column 2 (focus)"});
     expect_input_error(parse("zoom,focus,fx\n1,1,1,1\n"), {"GRID.csv:2", "4 fields", "3"});
