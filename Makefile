@@ -238,6 +238,10 @@ test-variants:
 	  $(MAKE) --no-print-directory -k -Otarget NODEPS=1 BUILD=build/san SAN=1 run-tests & san=$$!; \
 	  rc=0; wait $$plain || rc=1; wait $$san || rc=1; exit $$rc
 
+# Leaks inside third-party libraries (lensfun's database) are not the project's: suppressed by
+# name for every sanitized program the tests run (tests/lsan.supp).
+export LSAN_OPTIONS ?= suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+
 TEST_RUNS := $(TEST_BINS:%=%.ran)
 %.ran: % FORCE
 	@ZC_SOURCE_DIR=$(CURDIR) ZC_SHARED_DIR=$(abspath $(CURDIR)/../shared) scripts/run-test.sh "$(BUILD)" $< $@
