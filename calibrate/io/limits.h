@@ -38,12 +38,4 @@ int take_limit_options(int argc, char **argv);
 // When `text`, a NUL byte (binary data, /dev/zero) is refused as soon as it is read.
 std::string read_file_bounded(const std::string &path, bool text, const InputLimits &limits = input_limits());
 
-// Image size from a PNG or PNM (PGM/PPM) header, without decoding; false when the file is
-// neither (then the decoder decides). Throws InputError when the header is there but bad.
-bool image_header_size(const std::string &bytes_head, long *width, long *height);
-
-// Refuses (InputError naming the path) an image whose header gives more pixels than
-// limits.max_image_pixels, before anything is decoded.
-void check_image_header(const std::string &path, const InputLimits &limits = input_limits());
-
 } // namespace zc::io

@@ -11,6 +11,7 @@
 #include "cli/command.h"
 #include "detect/detect.h"
 #include "io/csv.h"
+#include "io/image_codec.h"
 #include "io/limits.h"
 #include "io/observations.h"
 #include "cm.h" // last: cmocka defines fail(), which clashes with <ios>
@@ -197,12 +198,17 @@ void a_huge_image_is_refused_from_its_header_within_2_s(void **state)
     // The bound the brief sets: answered within 2 s (the header check reads 512 bytes; decoding
     // would allocate 400 MB and take seconds).
     assert_true(s < 2.0);
-    // PGM headers are read too (comments allowed).
-    long w = 0, h = 0;
-    assert_true(io::image_header_size("P5\n# c\n30000 20000\n255\n", &w, &h));
-    assert_int_equal(w, 30000);
-    assert_int_equal(h, 20000);
-    assert_false(io::image_header_size("GIF89a", &w, &h));
+    // PGM headers are read too (comments allowed); other formats are refused by name.
+    const io::ImageHeader hd = io::image_header_of("P5\n# c\n30000 20000\n255\n", "x.pgm");
+    assert_int_equal(hd.width, 30000);
+    assert_int_equal(hd.height, 20000);
+    bool refused = false;
+    try {
+        io::image_header_of("GIF89a", "x.gif");
+    } catch (const InputError &e) {
+        refused = contains(e.what(), "not a PNG, JPEG or PGM");
+    }
+    assert_true(refused);
 }
 
 } // namespace
