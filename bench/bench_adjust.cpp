@@ -330,6 +330,12 @@ static double calibrate_process_ms(const Problem &p, double sigma, int repeats, 
     const std::string text = format_observations(obs, 700, 700);
     std::fwrite(text.data(), 1, text.size(), f);
     std::fclose(f);
+    if (const char *keep = std::getenv("ZC_BENCH_KEEP_OBS")) { // the OBS.csv timed, for profiling
+        if (FILE *k = std::fopen(keep, "w")) {
+            std::fwrite(text.data(), 1, text.size(), k);
+            std::fclose(k);
+        }
+    }
     std::vector<double> t;
     for (int r = 0; r < repeats; r++) {
         const double t0 = now_ns();

@@ -38,7 +38,7 @@ echo
 echo "== 3. principal point by zooming (section 6.1): the target still, zoom 0..300, 4 captures"
 for z in 0 100 200 300; do render $z 500 160 60 1262 "$RUN/zoom_$z.png"; done
 q "$Z" detect "$RUN"/zoom_*.png --target "$RUN/grid.yaml" -o "$RUN/zoom.csv"
-"$Z" principal-point --observations "$RUN/zoom.csv" --output "$RUN/pp.yaml" | head -3
+"$Z" principal-point --observations "$RUN/zoom.csv" --output "$RUN/pp.yaml" | sed -n 1,3p
 X0=$(awk '/^x0:/ { print $2 }' "$RUN/pp.yaml")
 Y0=$(awk '/^y0:/ { print $2 }' "$RUN/pp.yaml")
 echo "   truth: x0 = $PX, y0 = $PY"
@@ -75,7 +75,7 @@ for z in 0 333 667 1000; do printf "   zoom %-5s focus 0: %9.2f   focus 1000: %9
 echo
 echo "== 6. the zoom/focus table (tables/FORMAT.md), and its C source for the firmware"
 q "$Z" table build --grid "$RUN/grid.csv" --image-size ${W}x${H} -o "$RUN/lens.zct" --emit-c "$RUN/lens.c"
-"$Z" table info "$RUN/lens.zct" | head -12
+"$Z" table info "$RUN/lens.zct" | sed -n "1,/^zc_table_lookup takes/p" # sed reads it all (no SIGPIPE under pipefail)
 
 echo
 echo "== 7. lookups between the calibrated settings (lib's bicubic Hermite patch), against the truth"

@@ -68,6 +68,78 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
     return m;
 }
 
+void project_opencv(const double *X, std::size_t n, const double rvec[3], const double tvec[3], const double K4[4],
+                    const double *D, int ncoef, double *uv, double *J)
+{
+    // R and dR/drvec from OpenCV's own Rodrigues (3 x 9: row k is d vec(R)/d r_k, R row-major).
+    cv::Matx33d R;
+    cv::Matx<double, 3, 9> dR;
+    cv::Rodrigues(cv::Vec3d(rvec[0], rvec[1], rvec[2]), R, dR);
+    const double fx = K4[0], fy = K4[1], cx = K4[2], cy = K4[3];
+    const double k1 = D[0], k2 = D[1], p1 = D[2], p2 = D[3], k3 = D[4];
+    const double k4 = ncoef == 8 ? D[5] : 0, k5 = ncoef == 8 ? D[6] : 0, k6 = ncoef == 8 ? D[7] : 0;
+    const int cols = 10 + ncoef;
+    for (std::size_t i = 0; i < n; i++) {
+        const double *w = X + 3 * i;
+        const double Xc = R(0, 0) * w[0] + R(0, 1) * w[1] + R(0, 2) * w[2] + tvec[0];
+        const double Yc = R(1, 0) * w[0] + R(1, 1) * w[1] + R(1, 2) * w[2] + tvec[1];
+        const double Zc = R(2, 0) * w[0] + R(2, 1) * w[1] + R(2, 2) * w[2] + tvec[2];
+        const double iz = Zc != 0 ? 1 / Zc : 1; // as cv::projectPoints
+        const double x = Xc * iz, y = Yc * iz;
+        const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+        const double num = 1 + k1 * r2 + k2 * r4 + k3 * r6, den = 1 / (1 + k4 * r2 + k5 * r4 + k6 * r6);
+        const double rad = num * den;
+        const double a1 = 2 * x * y, a2 = r2 + 2 * x * x, a3 = r2 + 2 * y * y;
+        const double xd = x * rad + p1 * a1 + p2 * a2;
+        const double yd = y * rad + p1 * a3 + p2 * a1;
+        uv[2 * i] = fx * xd + cx;
+        uv[2 * i + 1] = fy * yd + cy;
+        if (!J)
+            continue;
+        double *ju = J + (2 * i) * cols, *jv = ju + cols;
+        // d rad / d r2
+        const double dnum = k1 + 2 * k2 * r2 + 3 * k3 * r4, dden = k4 + 2 * k5 * r2 + 3 * k6 * r4;
+        const double drad = (dnum - rad * dden) * den;
+        const double dxd_dx = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;
+        const double dxd_dy = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
+        const double dyd_dx = dxd_dy;
+        const double dyd_dy = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;
+        // d(u, v) / d(Xc, Yc, Zc): through x = Xc/Zc, y = Yc/Zc
+        const double dx[3] = {iz, 0, -x * iz}, dy[3] = {0, iz, -y * iz};
+        double du[3], dv[3];
+        for (int c = 0; c < 3; c++) {
+            du[c] = fx * (dxd_dx * dx[c] + dxd_dy * dy[c]);
+            dv[c] = fy * (dyd_dx * dx[c] + dyd_dy * dy[c]);
+        }
+        for (int k = 0; k < 3; k++) { // rvec
+            double dXc[3];
+            for (int r = 0; r < 3; r++)
+                dXc[r] = dR(k, 3 * r) * w[0] + dR(k, 3 * r + 1) * w[1] + dR(k, 3 * r + 2) * w[2];
+            ju[k] = du[0] * dXc[0] + du[1] * dXc[1] + du[2] * dXc[2];
+            jv[k] = dv[0] * dXc[0] + dv[1] * dXc[1] + dv[2] * dXc[2];
+        }
+        for (int k = 0; k < 3; k++) { // tvec
+            ju[3 + k] = du[k];
+            jv[3 + k] = dv[k];
+        }
+        ju[6] = xd, ju[7] = 0, ju[8] = 1, ju[9] = 0;
+        jv[6] = 0, jv[7] = yd, jv[8] = 0, jv[9] = 1;
+        // k1 k2 p1 p2 k3 [k4 k5 k6]
+        const double xr = x * den, yr = y * den;
+        ju[10] = fx * xr * r2, jv[10] = fy * yr * r2;
+        ju[11] = fx * xr * r4, jv[11] = fy * yr * r4;
+        ju[12] = fx * a1, jv[12] = fy * a3;
+        ju[13] = fx * a2, jv[13] = fy * a1;
+        ju[14] = fx * xr * r6, jv[14] = fy * yr * r6;
+        if (ncoef == 8) {
+            const double xq = -x * rad * den, yq = -y * rad * den;
+            ju[15] = fx * xq * r2, jv[15] = fy * yq * r2;
+            ju[16] = fx * xq * r4, jv[16] = fy * yq * r4;
+            ju[17] = fx * xq * r6, jv[17] = fy * yq * r6;
+        }
+    }
+}
+
 namespace {
 
 cv::Matx33d to_cv(const Eigen::Matrix3d &K)
@@ -254,32 +326,27 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
     // Residuals and (optionally) Jacobians of one view: e = projection - observed.
     auto view = [&](size_t j, const Eigen::VectorXd &p, const Eigen::Matrix<double, 6, 1> &ps, Eigen::VectorXd &e,
                     Eigen::MatrixXd *Ji, Eigen::MatrixXd *Je) {
-        cv::Matx33d K(p(0), 0, p(2), 0, p(1), p(3), 0, 0, 1);
-        std::vector<double> D(p.data() + 4, p.data() + ni);
-        cv::Vec3d rv(ps(0), ps(1), ps(2)), tv(ps(3), ps(4), ps(5));
-        std::vector<cv::Point2d> proj;
-        cv::Mat J;
-        if (Ji)
-            cv::projectPoints(v.X[j], rv, tv, K, D, proj, J);
-        else
-            cv::projectPoints(v.X[j], rv, tv, K, D, proj);
-        const long n = long(proj.size());
+        const std::vector<cv::Point3d> &X = v.X[j];
+        const long n = long(X.size());
+        const double K4[4] = {p(0), p(1), p(2), p(3)};
+        const double rv[3] = {ps(0), ps(1), ps(2)}, tv[3] = {ps(3), ps(4), ps(5)};
+        static_assert(sizeof(cv::Point3d) == 3 * sizeof(double), "cv::Point3d is x, y, z");
         e.resize(2 * n);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J;
+        if (Ji)
+            J.resize(2 * n, 10 + ncoef);
+        project_opencv(n ? &X[0].x : nullptr, size_t(n), rv, tv, K4, p.data() + 4, ncoef, e.data(), Ji ? J.data() : nullptr);
         for (long k = 0; k < n; k++) {
-            e(2 * k) = proj[size_t(k)].x - v.uv[j][size_t(k)].x;
-            e(2 * k + 1) = proj[size_t(k)].y - v.uv[j][size_t(k)].y;
+            e(2 * k) -= v.uv[j][size_t(k)].x;
+            e(2 * k + 1) -= v.uv[j][size_t(k)].y;
         }
         if (Ji) {
             // J columns: rvec (3), tvec (3), fx fy (2), cx cy (2), distortion (ncoef).
-            Ji->resize(2 * n, ni);
-            Je->resize(2 * n, 6);
-            for (long r = 0; r < 2 * n; r++) {
-                const double *row = J.ptr<double>(int(r));
-                for (int c = 0; c < 6; c++)
-                    (*Je)(r, c) = row[c];
-                for (int c = 0; c < ni; c++)
-                    (*Ji)(r, c) = fixed[size_t(c)] ? 0 : row[6 + c];
-            }
+            *Je = J.leftCols(6);
+            *Ji = J.rightCols(ni);
+            for (int c = 0; c < ni; c++)
+                if (fixed[size_t(c)])
+                    Ji->col(c).setZero();
         }
     };
     auto cost_of = [&](const Eigen::VectorXd &p, const std::vector<Eigen::Matrix<double, 6, 1>> &ps) {
@@ -292,6 +359,7 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
         return c;
     };
     double cost = cost_of(in, pose), lambda = 1e-3;
+    std::vector<double> history; // the cost after each accepted step
     const size_t m_views = pose.size();
     for (int it = 0; it < 200 && std::isfinite(cost); it++) {
         Eigen::MatrixXd U = Eigen::MatrixXd::Zero(ni, ni);
@@ -347,6 +415,12 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
         }
         if (!accepted)
             break; // no step reduces the cost: at the minimum to double precision
+        // Stalled: the rational model's numerator and denominator nearly cancel, and LM then creeps
+        // along a curved valley for hundreds of steps that change the rms in its 7th digit. Ten
+        // steps that together lower the cost by less than 1e-7 of it (the rms by 5e-8) end it.
+        history.push_back(cost);
+        if (history.size() > 10 && history[history.size() - 11] - cost < 1e-7 * cost)
+            break;
     }
     m.camera_matrix << in(0), 0, in(2), 0, in(1), in(3), 0, 0, 1;
     m.distortion = in.tail(ncoef);

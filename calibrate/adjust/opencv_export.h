@@ -73,4 +73,15 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
 // InputError when the conversion does (above) or the fit is not finite.
 OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, const FixedMask &fixed, ImageSize size);
 
+// OpenCV's projection of n world points X (3n values, x y z each, any unit) through the pose
+// (rvec: Rodrigues vector, radians; tvec: same unit as X; world -> OpenCV camera frame) and the
+// intrinsics K4 = fx, fy, cx, cy (px) with D = k1 k2 p1 p2 k3 (ncoef 5) or k1 k2 p1 p2 k3 k4 k5
+// k6 (ncoef 8, rational): the model of cv::projectPoints without thin prism or tilt, the same
+// values to rounding. uv: 2n pixel coordinates in OpenCV's frame (u = column, v = row, down).
+// J (may be null): the 2n x (10 + ncoef) row-major Jacobian of uv in cv::projectPoints' column
+// order: rvec (3), tvec (3), fx fy, cx cy, then D. Points at or behind the camera (z <= 0)
+// project as cv::projectPoints does (no error); the caller checks what it needs.
+void project_opencv(const double *X, std::size_t n, const double rvec[3], const double tvec[3], const double K4[4],
+                    const double *D, int ncoef, double *uv, double *J);
+
 } // namespace zc::adjust

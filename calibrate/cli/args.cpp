@@ -22,6 +22,13 @@ Args::Args(int argc, char **argv, const std::set<std::string> &valued,
                 throw UsageError("unknown option -o");
             a = "--" + name + a.substr(2);
         }
+        // -j N (-jN, -j=N) is --jobs, for the subcommands that run in parallel.
+        if (a.compare(0, 2, "-j") == 0 && a.compare(0, 3, "-jo") != 0 && valued.count("jobs")) {
+            std::string rest = a.substr(2);
+            if (!rest.empty() && rest[0] == '=')
+                rest = rest.substr(1);
+            a = rest.empty() ? "--jobs" : "--jobs=" + rest;
+        }
         if (a.size() > 2 && a.compare(0, 2, "--") == 0) {
             std::string name = a.substr(2), value;
             bool inline_value = false;

@@ -1,6 +1,7 @@
 // A small command-line parser shared by the subcommands: `--name value`, `--name=value`,
-// boolean `--flag`, positional arguments, and the one short option `-o FILE` (`-o=FILE`),
-// which means `--o` when the subcommand has that option, else `--output`. Unknown options and missing or malformed
+// boolean `--flag`, positional arguments, the short option `-o FILE` (`-o=FILE`),
+// which means `--o` when the subcommand has that option, else `--output`, and `-j N` (`-jN`),
+// which means `--jobs` where the subcommand has it. Unknown options and missing or malformed
 // values throw zc::UsageError naming the option.
 #pragma once
 

@@ -44,5 +44,23 @@ for s in 1 2 3 4; do
   run 0 "8-bit" "$zc" render "${view[@]}" --jitter 0.3 --seed $s -o "$d/f$s.png"
 done
 run 0 "2-frame averaged" "$zc" jitter "$d"/f{1,2,3,4}.png --target "$d/T.yaml" --average 2
+# detect -j N: the same OBS.csv and the same messages, in command-line order, for any N; the
+# first failing image in that order is the one reported; a progress line only on a terminal
+# (forced here with ZC_PROGRESS=1), none in a pipe.
+imgs=("$d"/f{1,2,3,4}.png "$d/img.png" "$d/text.png" "$d/f1.png")
+for j in 1 3; do
+  "$zc" detect "${imgs[@]}" --target "$d/T.yaml" -o "$d/par.csv" --keep-going -j $j 2>"$d/par$j.err" \
+    || { cat "$d/par$j.err"; echo "cli_targets: FAIL: detect -j $j"; exit 1; }
+  mv "$d/par.csv" "$d/par$j.csv"
+done
+cmp -s "$d/par1.csv" "$d/par3.csv" || { echo "cli_targets: FAIL: detect -j 1 and -j 3 wrote different OBS.csv"; exit 1; }
+cmp -s "$d/par1.err" "$d/par3.err" || { diff "$d/par1.err" "$d/par3.err"; echo "cli_targets: FAIL: detect -j 1 and -j 3 printed differently"; exit 1; }
+grep -c "points identified" "$d/par3.err" | grep -qx 6 || { cat "$d/par3.err"; echo "cli_targets: FAIL: detect -j 3 lost an image"; exit 1; }
+grep -q $'\r' "$d/par3.err" && { echo "cli_targets: FAIL: a progress line in a pipe"; exit 1; }
+run 1 "text.png: cannot decode" "$zc" detect "$d/f1.png" "$d/text.png" "$d/missing.png" "$d/f2.png" --target "$d/T.yaml" -o "$d/x.csv" -j 3
+ZC_PROGRESS=1 "$zc" detect "${imgs[@]}" --target "$d/T.yaml" -o "$d/x.csv" --keep-going -j 2 2>"$d/prog.err" >/dev/null
+grep -q $'\rzoomcal detect: 7/7 images' "$d/prog.err" || { cat -A "$d/prog.err"; echo "cli_targets: FAIL: no progress line"; exit 1; }
+run 2 "option --jobs" "$zc" detect "$d/f1.png" --target "$d/T.yaml" -o "$d/x.csv" -j 0
+run 2 "same name" "$zc" detect "$d/f1.png" "$d/ov/../f1.png" --target "$d/T.yaml" -o "$d/x.csv" --overlay "$d/ov"
 run 2 "at least 2N" "$zc" jitter "$d"/f{1,2,3}.png --target "$d/T.yaml" --average 2
 echo "cli_targets: target, render, detect and jitter behave"

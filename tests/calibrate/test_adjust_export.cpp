@@ -142,6 +142,55 @@ static Readjusted readjust(double a1, double sigma)
     return r;
 }
 
+// project_opencv (the re-adjustment's projection and Jacobian) against cv::projectPoints itself,
+// 5 and 8 coefficients, with strong distortion and points near the image corners: values to
+// 1e-9 px, every Jacobian entry to 1e-7 relative to its column's largest (OpenCV's own
+// derivatives are analytic too; both are double).
+static void own_projection_equals_cv_project_points(void **state)
+{
+    (void)state;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int ncoef : {5, 8}) {
+        std::vector<cv::Point3d> X;
+        for (int i = 0; i < 50; i++)
+            X.emplace_back(300 * u(rng), 200 * u(rng), 40 * u(rng));
+        const double rv[3] = {0.3, -0.2, 0.1}, tv[3] = {20, -10, 600};
+        const double K4[4] = {800, 810, 330, 250};
+        std::vector<double> D = {-0.21, 0.09, 0.0012, -0.0009, -0.02};
+        if (ncoef == 8) {
+            D.push_back(0.05);
+            D.push_back(-0.01);
+            D.push_back(0.004);
+        }
+        std::vector<double> uv(2 * X.size()), J(2 * X.size() * size_t(10 + ncoef));
+        zc::adjust::project_opencv(&X[0].x, X.size(), rv, tv, K4, D.data(), ncoef, uv.data(), J.data());
+        std::vector<cv::Point2d> ref;
+        cv::Mat Jref;
+        cv::Matx33d K(K4[0], 0, K4[2], 0, K4[1], K4[3], 0, 0, 1);
+        cv::projectPoints(X, cv::Vec3d(rv[0], rv[1], rv[2]), cv::Vec3d(tv[0], tv[1], tv[2]), K, D, ref, Jref);
+        for (size_t i = 0; i < X.size(); i++) {
+            assert_true(std::fabs(uv[2 * i] - ref[i].x) < 1e-9);
+            assert_true(std::fabs(uv[2 * i + 1] - ref[i].y) < 1e-9);
+        }
+        const int cols = 10 + ncoef;
+        assert_true(Jref.cols >= cols);
+        for (int c = 0; c < cols; c++) {
+            double scale = 0;
+            for (int r = 0; r < Jref.rows; r++)
+                scale = std::max(scale, std::fabs(Jref.at<double>(r, c)));
+            for (int r = 0; r < Jref.rows; r++) {
+                const double d = std::fabs(J[size_t(r * cols + c)] - Jref.at<double>(r, c));
+                if (d > 1e-7 * scale + 1e-12) {
+                    std::printf("ncoef %d row %d column %d: %.12g against OpenCV's %.12g\n", ncoef, r, c,
+                                J[size_t(r * cols + c)], Jref.at<double>(r, c));
+                    fail();
+                }
+            }
+        }
+    }
+}
+
 static void readjusted_export_fits_as_well_as_opencv_itself(void **state)
 {
     (void)state;
@@ -174,6 +223,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(exported_model_reproduces_the_projection_without_distortion),
         cmocka_unit_test(exported_model_reproduces_the_projection_with_distortion),
+        cmocka_unit_test(own_projection_equals_cv_project_points),
         cmocka_unit_test(readjusted_export_fits_as_well_as_opencv_itself),
         cmocka_unit_test(strong_distortion_needs_the_rational_model),
     };
