@@ -15,6 +15,7 @@
 #include "io/output_file.h"
 #include "table/builder.h"
 #include "table/emit_c.h"
+#include "table/export_table.h"
 #include "table/grid.h"
 #include "table/import_lensfun.h"
 #include "table/table_image.h"
@@ -29,6 +30,8 @@ const char *const kUsage =
     "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json]\n"
     "       zoomcal table info TABLE.zct\n"
     "       zoomcal table check TABLE.zct --grid HELD_OUT.csv\n"
+    "       zoomcal table export TABLE.zct --format ulens|lensfun -o FILE (--sensor-width MM |\n"
+    "         --pixel-pitch UM)   (Unreal lens file, lensfun XML; --help for more)\n"
     "       zoomcal table import-lensfun --maker M --model L --image-size WxH [--crop-factor C]\n"
     "         [--r0 PX] -o GRID.csv   (a lens of lensfun's database; --help for more)\n"
     "\n"
@@ -361,10 +364,12 @@ int run_table_command(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (action == "check")
         return cmd_check(argc - 1, argv + 1);
+    if (action == "export")
+        return run_table_export(argc - 1, argv + 1);
     if (action == "import-lensfun")
         return run_import_lensfun(argc - 1, argv + 1);
     throw UsageError("unknown action '" + action +
-                     "' (build, lookup, info, check or import-lensfun)");
+                     "' (build, lookup, info, check, export or import-lensfun)");
 }
 
 ZC_REGISTER_COMMAND(table, "table", "build, look up, describe and check zoom/focus tables",
