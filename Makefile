@@ -43,7 +43,7 @@ DEPS_BUILD_PACKAGES := build-essential pkg-config libeigen3-dev libopencv-dev li
 	libpng-dev libjpeg62-turbo-dev gnuplot-nox liblensfun-dev liblensfun-data-v1
 DEPS_TEST_PACKAGES := libcmocka-dev libgsl-dev gcc-arm-none-eabi libnewlib-arm-none-eabi \
 	binutils-arm-none-eabi qemu-system-arm clang libclang-rt-14-dev libmrcal-dev \
-	chromium python3-opencv python3-yaml python3-mrcal
+	chromium python3-opencv python3-yaml python3-mrcal python3-jsonschema
 DEPS_PACKAGES := $(DEPS_BUILD_PACKAGES) $(DEPS_TEST_PACKAGES)
 
 ifeq ($(NODEPS),1)

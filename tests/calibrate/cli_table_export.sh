@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# End-to-end checks of `zoomcal table export` through the real binary: the Unreal lens file
+# validated against the JSON Schema of Unreal's fields and checked against `table lookup` by
+# Python's json module (ulens_check.py, Debian's python3 with python3-jsonschema), the lensfun
+# XML written and refused as documented (liblensfun's own reading is test_table_export), the
+# usage errors, and a failed export leaving a previous file byte-identical.
+set -uo pipefail
+zc=$(realpath "$1")
+here=$(cd "$(dirname "$0")" && pwd)
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+fail() { echo "cli_table_export: FAIL: $*"; exit 1; }
+expect() { # expect CODE PATTERN CMD...
+  local code=$1 pat=$2; shift 2
+  "$@" >"$d/out" 2>&1; local rc=$?
+  [ "$rc" -eq "$code" ] || { cat "$d/out"; fail "'$*' exited $rc, expected $code"; }
+  grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
+}
+py=/usr/bin/python3
+"$py" -c 'import jsonschema' 2>/dev/null || fail "python3-jsonschema missing (make deps)"
+
+# A simulated zoom lens over 3 zoom x 2 focus settings (the demo's: 640 x 480, barrel
+# distortion fading towards tele), with decentring and a principal point off the centre.
+cat >"$d/grid.csv" <<'CSV'
+zoom,focus,fx,fy,x0,y0,a1,a2,p1,p2
+0,0,1280,1280.5,322.4,236.8,-2.0e-3,1e-5,2e-7,-1e-7
+0,1000,1320,1320.5,322.6,236.6,-1.9e-3,1e-5,2e-7,-1e-7
+500,0,3500,3501,322.0,237.0,-1.2e-3,5e-6,1e-7,0
+500,1000,3600,3601,322.1,237.1,-1.1e-3,5e-6,1e-7,0
+1000,0,10800,10804,321.5,237.5,-4e-4,0,0,0
+1000,1000,11100,11104,321.6,237.6,-4e-4,0,0,0
+CSV
+expect 0 "bytes" "$zc" table build --grid "$d/grid.csv" --image-size 640x480 --r0 200 -o "$d/lens.zct"
+
+# ---- ulens
+expect 0 "wrote" "$zc" table export "$d/lens.zct" --format ulens --sensor-width 6.4 --name "zc test" -o "$d/lens.ulens"
+"$py" "$here/ulens_check.py" "$here/ulens.schema.json" "$d/lens.ulens" "$zc" "$d/lens.zct" 200 >"$d/check" 2>&1 ||
+  { cat "$d/check"; fail "ulens_check"; }
+cat "$d/check"
+# The schema can fail: a file with a wrong unit or a missing table does not validate.
+sed 's/"Normalized"/"Pixels"/' "$d/lens.ulens" >"$d/bad.ulens"
+"$py" "$here/ulens_check.py" "$here/ulens.schema.json" "$d/bad.ulens" "$zc" "$d/lens.zct" 200 >"$d/check" 2>&1 &&
+  fail "a ulens with fxFyUnits Pixels passed the schema"
+grep -q "does not validate" "$d/check" || { cat "$d/check"; fail "no schema message"; }
+
+# ---- lensfun: refused here (decentring, principal point 3 px off the centre: lensfun's radial
+# models centred on the image cannot follow to 0.05 px), written with a looser bound.
+cp "$d/lens.ulens" "$d/keep"
+expect 1 "lensfun's correction is .* px from zoomcal's model" "$zc" table export "$d/lens.zct" --format lensfun \
+  --pixel-pitch 10 -o "$d/lens.ulens"
+cmp -s "$d/lens.ulens" "$d/keep" || fail "a refused export replaced the previous file"
+ls -a "$d" | grep -q '\.tmp\.' && fail "a refused export left a temporary file"
+expect 0 "focal lengths" "$zc" table export "$d/lens.zct" --format lensfun --pixel-pitch 10 --max-residual 0.2 \
+  --maker Test --model "Zoom 1" -o "$d/lens.xml"
+grep -q '<distortion model="p[a-z0-9]*" focal="12.99' "$d/lens.xml" || fail "no distortion at 12.99 mm"
+
+# ---- usage and input errors
+expect 2 "sensor" "$zc" table export "$d/lens.zct" --format lensfun -o "$d/x.xml"
+expect 2 "sensor" "$zc" table export "$d/lens.zct" --format ulens -o "$d/x.xml"
+expect 2 "not both" "$zc" table export "$d/lens.zct" --format ulens --sensor-width 6 --pixel-pitch 3 -o "$d/x"
+expect 2 "ulens or lensfun" "$zc" table export "$d/lens.zct" --format opencv --sensor-width 6 -o "$d/x"
+expect 2 "for --format lensfun" "$zc" table export "$d/lens.zct" --format ulens --sensor-width 6 --focus 3 -o "$d/x"
+expect 2 "must be > 0" "$zc" table export "$d/lens.zct" --format ulens --sensor-width -6 -o "$d/x"
+expect 2 "XML" "$zc" table export "$d/lens.zct" --format lensfun --sensor-width 6 --model "a<b" -o "$d/x"
+expect 1 "no such file\|cannot" "$zc" table export "$d/none.zct" --format ulens --sensor-width 6 -o "$d/x"
+expect 0 "bytes" "$zc" table build --grid "$d/grid.csv" -o "$d/nosize.zct"
+expect 1 "no image size" "$zc" table export "$d/nosize.zct" --format ulens --sensor-width 6 -o "$d/x"
+[ -e "$d/x" ] && fail "a refused export wrote its file"
+echo "cli_table_export: ok"
