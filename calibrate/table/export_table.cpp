@@ -351,6 +351,10 @@ UlensExport export_ulens(const zc_table &t, const UlensOptions &o)
     bool have_cv = true;
     for (int k = 0; k < 9; k++)
         have_cv = have_cv && zc_table_channel(&t, cv_names[k], &cv_ch[k]) == ZC_OK;
+    int k4;
+    // The rational model (cv_k4..cv_k6) is not Unreal's Spherical one: fitted from zoomcal's then.
+    if (zc_table_channel(&t, "cv_k4", &k4) == ZC_OK)
+        have_cv = false;
     UlensExport out;
     out.from_channels = have_cv;
     std::ostringstream fl, ic, dt;

@@ -13,6 +13,7 @@
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
+#include "export/camera_export.h"
 #include "table/builder.h"
 #include "table/emit_c.h"
 #include "table/export_table.h"
@@ -27,7 +28,7 @@ namespace {
 
 const char *const kUsage =
     "usage: zoomcal table build --grid GRID.csv -o OUT.zct [--emit-c OUT.c] [options]\n"
-    "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json]\n"
+    "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json | --format opencv|ros]\n"
     "       zoomcal table info TABLE.zct\n"
     "       zoomcal table check TABLE.zct --grid HELD_OUT.csv\n"
     "       zoomcal table export TABLE.zct --format ulens|lensfun -o FILE (--sensor-width MM |\n"
@@ -56,6 +57,10 @@ const char *const kUsage =
     "lookup: every channel's value (its calibration sigma, and the builder's estimate of the\n"
     "  interpolation error, both in the channel's units) at a setting; outside the grid the setting is\n"
     "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json).\n"
+    "  --format opencv|ros: K and D at the setting in OpenCV's model and frame (v down), as an\n"
+    "  OpenCV calibration-sample YAML or a ROS camera_info YAML (--camera-name NAME), from the\n"
+    "  table's cv_* channels (OpenCV's model re-adjusted per setting by `zoomcal grid\n"
+    "  --image-size`), each interpolated on its own: no conversion at run time.\n"
     "info: sizes, axes, channels and the provenance text.\n"
     "check: error per channel at held-out settings (any CSV of the GRID format, not\n"
     "  necessarily rectilinear): median and max, absolute and relative.\n";
@@ -187,17 +192,85 @@ std::string table_arg(const cli::Args &a)
     return a.positional()[0];
 }
 
+// K and D of OpenCV's model at a setting from the table's cv_* channels (zoom/zoom_grid.h),
+// in OpenCV's pixel frame; the image size from the table. InputError naming the table and the
+// missing channels (a table built from a GRID.csv without them), an unknown image size, or a
+// lookup that fails; clamping as zc_table_eval (*clamped set).
+exporting::CameraExport opencv_at(const zc_table &t, const std::string &path, double zoom, double focus,
+                                  bool *clamped)
+{
+    const char *names[] = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2",
+                           "cv_p1", "cv_p2", "cv_k3", "cv_k4", "cv_k5", "cv_k6"};
+    int ch[12];
+    std::string missing;
+    for (int k = 0; k < 9; k++)
+        if (zc_table_channel(&t, names[k], &ch[k]) != ZC_OK)
+            missing += std::string(missing.empty() ? "" : ", ") + names[k];
+    if (!missing.empty())
+        throw InputError(path + ": no OpenCV channels (missing " + missing +
+                         "): --format opencv|ros needs a table built from the GRID.csv of `zoomcal grid "
+                         "--image-size WxH` (which re-adjusts OpenCV's model at every setting)");
+    int n = 9;
+    for (int k = 9; k < 12; k++)
+        if (zc_table_channel(&t, names[k], &ch[k]) == ZC_OK)
+            n = k + 1;
+    if (n != 9 && n != 12)
+        throw InputError(path + ": cv_k4, cv_k5 and cv_k6 must come together (the rational model)");
+    if (!(t.image_width > 0 && t.image_height > 0))
+        throw InputError(path + ": the table has no image size: OpenCV's cy cannot be placed");
+    double v[12];
+    for (int k = 0; k < n; k++) {
+        zc_real x;
+        const int rc = zc_table_eval(&t, ch[k], zc_real(zoom), zc_real(focus), &x);
+        if (rc < 0)
+            throw InputError(path + ": lookup of " + names[k] + " at zoom " + num(zoom) + ", focus " + num(focus) +
+                             " failed: " + zc_status_str(rc));
+        *clamped = *clamped || rc == ZC_WARN_CLAMPED;
+        v[k] = double(x);
+    }
+    exporting::CameraExport cam;
+    cam.width = int(t.image_width);
+    cam.height = int(t.image_height);
+    cam.K << v[0], 0, v[2], 0, v[1], v[3], 0, 0, 1;
+    cam.D = Eigen::VectorXd::Zero(n == 12 ? 8 : 5);
+    for (int k = 0; k < int(cam.D.size()); k++)
+        cam.D(k) = v[4 + k];
+    cam.source = path + " at zoom " + num(zoom) + ", focus " + num(focus);
+    exporting::validate(cam);
+    return cam;
+}
+
 int cmd_lookup(int argc, char **argv)
 {
-    cli::Args a(argc, argv, {"zoom", "focus"}, {"json"});
+    cli::Args a(argc, argv, {"zoom", "focus", "format", "camera-name"}, {"json"});
     if (a.help()) {
         std::fputs(kUsage, stdout);
         return 0;
     }
     const std::string path = table_arg(a);
     const double zoom = a.real("zoom"), focus = a.real("focus");
+    const std::string format = a.str("format", "");
+    if (a.has("format") && format != "opencv" && format != "ros")
+        throw UsageError("--format '" + format + "': expected opencv or ros");
+    if (a.has("format") && a.flag("json"))
+        throw UsageError("--json and --format exclude each other");
+    if (a.has("camera-name") && format != "ros")
+        throw UsageError("--camera-name is for --format ros");
     const TableImage image = TableImage::read(path);
     const zc_table &t = image.table();
+    if (!format.empty()) {
+        bool clamped = false;
+        const exporting::CameraExport cam = opencv_at(t, path, zoom, focus, &clamped);
+        if (clamped)
+            std::fprintf(stderr,
+                         "zoomcal table lookup: warning: zoom %s, focus %s is outside the table: clamped to the "
+                         "edge\n",
+                         num(zoom).c_str(), num(focus).c_str());
+        const std::string text = format == "opencv" ? exporting::format_opencv(cam)
+                                                    : exporting::format_ros(cam, a.str("camera-name", "camera"));
+        std::fputs(text.c_str(), stdout);
+        return 0;
+    }
     std::vector<zc_real> v(t.n_channels);
     const int rc = zc_table_eval_all(&t, zc_real(zoom), zc_real(focus), v.data(), v.size());
     if (rc < 0)

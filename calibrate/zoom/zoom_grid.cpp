@@ -132,6 +132,13 @@ SettingResult calibrate_setting(double zoom, double focus, const std::vector<Obs
     r.redundancy = sr.result.statistics.redundancy;
     r.removed = sr.removed.size();
     r.converged = sr.result.converged;
+    if (options.size.width > 0) {
+        try {
+            r.opencv = adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, options.size);
+        } catch (const InputError &e) {
+            throw InputError(where + ": OpenCV's model: " + e.what());
+        }
+    }
     return r;
 }
 
@@ -189,6 +196,14 @@ std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
         s += std::string(",") + adjust::intrinsic_name(k);
     for (int k : with_sigma)
         s += std::string(",sigma_") + adjust::intrinsic_name(k);
+    bool cv = !grid.settings.empty(), rational = false;
+    for (const auto &r : grid.settings) {
+        cv = cv && r.opencv.has_value();
+        rational = rational || (r.opencv && r.opencv->rational());
+    }
+    if (cv)
+        for (const std::string &n : opencv_channel_names(rational))
+            s += "," + n;
     s += "\n";
     for (const auto &r : grid.settings) {
         s += number(r.zoom) + "," + number(r.focus);
@@ -196,9 +211,26 @@ std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
             s += "," + number(r.value(k));
         for (int k : with_sigma)
             s += "," + number(r.sigma(k));
+        if (cv) {
+            const adjust::OpenCvModel &m = *r.opencv;
+            const Eigen::Matrix3d &K = m.camera_matrix;
+            s += "," + number(K(0, 0)) + "," + number(K(1, 1)) + "," + number(K(0, 2)) + "," + number(K(1, 2));
+            for (int k = 0; k < (rational ? 8 : 5); k++)
+                s += "," + number(k < m.distortion.size() ? m.distortion(k) : 0.0);
+            s += "," + number(m.rms);
+        }
         s += "\n";
     }
     return s;
+}
+
+std::vector<std::string> opencv_channel_names(bool rational)
+{
+    std::vector<std::string> n = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2", "cv_p1", "cv_p2", "cv_k3"};
+    if (rational)
+        n.insert(n.end(), {"cv_k4", "cv_k5", "cv_k6"});
+    n.push_back("cv_rms");
+    return n;
 }
 
 } // namespace zc::zoom

@@ -13,6 +13,7 @@
 
 #include "adjust/adjustment.h"
 #include "adjust/initial.h"
+#include "adjust/opencv_export.h"
 #include "adjust/snooping.h"
 #include "io/observations.h"
 
@@ -50,6 +51,9 @@ struct SettingResult {
     int redundancy = 0;
     size_t removed = 0;              // observations removed by data snooping
     bool converged = false;
+    // OpenCV's model re-adjusted to the same (cleaned) observations (adjust_opencv), when the
+    // real image size is known (GridOptions::size not 0 x 0).
+    std::optional<adjust::OpenCvModel> opencv;
 };
 
 struct GridResult {
@@ -65,7 +69,14 @@ GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string
                           const GridOptions &options);
 
 // GRID.csv (docs/formats.md): zoom,focus,<channel>...,sigma_<channel>... with one channel per
-// intrinsic that is not fixed at zero everywhere, and a sigma column for the free ones.
+// intrinsic that is not fixed at zero everywhere, and a sigma column for the free ones; then,
+// when every setting has its OpenCV re-adjustment, OpenCV's model in OpenCV's frame (u right,
+// v down, pixels; adjust/opencv_export.h) as the channels cv_fx, cv_fy, cv_cx, cv_cy, cv_k1,
+// cv_k2, cv_p1, cv_p2, cv_k3 (+ cv_k4, cv_k5, cv_k6 when any setting needed the rational
+// model; 0 at the others, the same model) and cv_rms (the re-adjustment's rms, px).
 std::string format_grid_csv(const GridResult &grid, const GridOptions &options);
+
+// The OpenCV channels' names in GRID.csv order, k4..k6 included when `rational`.
+std::vector<std::string> opencv_channel_names(bool rational);
 
 } // namespace zc::zoom

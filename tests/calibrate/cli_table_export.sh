@@ -66,4 +66,42 @@ expect 1 "no such file\|cannot" "$zc" table export "$d/none.zct" --format ulens 
 expect 0 "bytes" "$zc" table build --grid "$d/grid.csv" -o "$d/nosize.zct"
 expect 1 "no image size" "$zc" table export "$d/nosize.zct" --format ulens --sensor-width 6 -o "$d/x"
 [ -e "$d/x" ] && fail "a refused export wrote its file"
+
+# ---- zoomcal grid's OpenCV channels and table lookup --format opencv|ros (Debian's python3 with
+# python3-opencv, python3-yaml): 2 zoom x 2 focus settings of 3 simulated views each.
+"$py" -c 'import cv2, yaml' 2>/dev/null || fail "python3-opencv or python3-yaml missing (make deps)"
+echo "file,zoom,focus,iris,frames,timestamp" >"$d/man.csv"
+echo "image,point,X,Y,Z,x,y,sigma" >"$d/obs.csv"
+k=0
+for zf in "0 0 1500" "0 1000 1560" "1000 0 1800" "1000 1000 1870"; do
+  set -- $zf
+  k=$((k + 1))
+  expect 0 "" "$zc" simulate --report none --images 3 --camera "$3,$(awk -v f="$3" 'BEGIN { print f * 1.0004 }'),350.7,348.6" \
+    --seed $k --out-dir "$d/sim" --write-observations "$d/o$k.csv"
+  awk -F, -v k=$k '!/^#/ && $1 != "image" { $1 = "s" k "_" $1; print }' OFS=, "$d/o$k.csv" >>"$d/obs.csv"
+  for i in 1 2 3; do echo "s${k}_img$i,$1,$2,,1,$((1765597513 + k * 10 + i))" >>"$d/man.csv"; done
+done
+expect 0 "wrote" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" --image-size 700x700 -o "$d/g.csv"
+head -1 "$d/g.csv" | grep -q ",cv_fx,cv_fy,cv_cx,cv_cy,cv_k1,cv_k2,cv_p1,cv_p2,cv_k3,cv_rms$" ||
+  fail "GRID.csv has no OpenCV channels"
+expect 0 "bytes" "$zc" table build --grid "$d/g.csv" --image-size 700x700 -o "$d/g.zct"
+for zf in "0 1000" "1000 0"; do
+  set -- $zf
+  "$zc" table lookup "$d/g.zct" --zoom $1 --focus $2 --format opencv >"$d/l.yaml" || fail "lookup --format opencv"
+  "$zc" table lookup "$d/g.zct" --zoom $1 --focus $2 --format ros --camera-name zc >"$d/l.ros.yaml" ||
+    fail "lookup --format ros"
+  "$py" "$here/opencv_lookup_check.py" "$d/obs.csv" "$d/man.csv" "$d/g.csv" $1 $2 "$d/l.yaml" "$d/l.ros.yaml" \
+    >"$d/check" 2>&1 || { cat "$d/check"; fail "opencv_lookup_check"; }
+  cat "$d/check"
+done
+# The ulens of such a table carries the re-adjusted values as they are.
+expect 0 "cv_\* channels" "$zc" table export "$d/g.zct" --format ulens --sensor-width 7 -o "$d/g.ulens"
+"$py" "$here/ulens_check.py" "$here/ulens.schema.json" "$d/g.ulens" "$zc" "$d/g.zct" 200 >"$d/check" 2>&1 ||
+  { cat "$d/check"; fail "ulens_check (cv channels)"; }
+# Without the channels (a table of an older GRID.csv, or grid without an image size): refused,
+# naming them; the table still answers plain lookups.
+expect 1 "missing cv_fx, cv_fy, cv_cx" "$zc" table lookup "$d/lens.zct" --zoom 0 --focus 0 --format opencv
+expect 0 "fx" "$zc" table lookup "$d/lens.zct" --zoom 0 --focus 0
+expect 2 "opencv or ros" "$zc" table lookup "$d/g.zct" --zoom 0 --focus 0 --format mrcal
+expect 2 "exclude" "$zc" table lookup "$d/g.zct" --zoom 0 --focus 0 --format ros --json
 echo "cli_table_export: ok"

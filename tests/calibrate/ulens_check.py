@@ -97,6 +97,15 @@ def main():
                              check=True, capture_output=True, text=True).stdout
         c = json.loads(out)["channels"]
         c.setdefault("fy", c["fx"])
+        if "cv_fx" in c and "cv_k4" not in c:
+            # The table's own OpenCV re-adjustment (zoomcal grid --image-size): exported as is.
+            got = [f_row["Fx"] * W, f_row["Fy"] * H, c_row["Cx"] * W, c_row["Cy"] * H] + \
+                  [d_row[n] for n in ("K1", "K2", "K3", "P1", "P2")]
+            want = [c[n] for n in ("cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2", "cv_k3", "cv_p1", "cv_p2")]
+            for g, w in zip(got, want):
+                if abs(g - w) > 1e-8 * max(1.0, abs(w)):  # %.9g in the file
+                    fail("at zoom %g focus %g the file has %r where the table's cv_* channel is %r" % (zoom, focus, g, w))
+            continue
         cx, cy = c["x0"], (H - 1) - c["y0"]
         # %.9g in the file: relative 1e-8 of the normalised value.
         if abs(c_row["Cx"] * W - cx) > 1e-5 or abs(c_row["Cy"] * H - cy) > 1e-5:
@@ -121,10 +130,13 @@ def main():
                         reversed_worst = max(reversed_worst, e)
         if node_worst > bound:
             fail("at zoom %g focus %g Unreal's model is %.4f px from zoomcal's (> %g)" % (zoom, focus, node_worst, bound))
-        if worst_reversed_wide is None or zoom == axes["zoom"][0]:
+        if zoom == axes["zoom"][0]:
             worst_reversed_wide = reversed_worst if worst_reversed_wide is None else max(worst_reversed_wide,
                                                                                        reversed_worst)
         worst = max(worst, node_worst)
+    if worst_reversed_wide is None:
+        print("ulens_check: %d nodes valid against the schema; every value equals the table's cv_* channels" % len(fl))
+        return
     if not worst_reversed_wide > 10 * bound:
         fail("the reversed distortion is as close (%.4f px): the check cannot see the direction" % worst_reversed_wide)
     print("ulens_check: %d nodes valid against the schema; Unreal's model within %.5f px of zoomcal's "
