@@ -1,6 +1,8 @@
 // zoomcal grid: calibrate every zoom/focus setting of a capture manifest (paper section 6.2)
 // and write GRID.csv for `zoomcal table build`.
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "cli/args.h"
 #include "cli/command.h"
@@ -31,12 +33,46 @@ const char *const kHelp =
     "  --image-size WxH           image size (default: OBS.csv's image_size, written by detect;\n"
     "                             else the observations' extent, with a warning)\n"
     "  --critical W               data-snooping critical value per test (default: from a\n"
-    "                             family-wise rate of 0.001 over all tests of a setting)\n";
+    "                             family-wise rate of 0.001 over all tests of a setting)\n"
+    "  -j, --jobs N               settings calibrated at once (default: every core); GRID.csv\n"
+    "                             is the same for any N\n"
+    "\n"
+    "With the image size known, every setting is also adjusted in OpenCV's model (its own fit\n"
+    "to the same observations, as `zoomcal calibrate` does) and GRID.csv gains the channels\n"
+    "cv_fx, cv_fy, cv_cx, cv_cy, cv_k1, cv_k2, cv_p1, cv_p2, cv_k3 (+ cv_k4..cv_k6 for the rational\n"
+    "model) and cv_rms, in OpenCV's frame (v down): `zoomcal table lookup --format opencv|ros`\n"
+    "interpolates them.\n";
 
-int run(int argc, char **argv)
+// `-j N` and `-jN` as `--jobs N` (cli::Args knows one short option, -o).
+std::vector<char *> with_long_jobs(int argc, char **argv, std::vector<std::string> &storage)
 {
+    storage.reserve(size_t(argc) * 2);
+    for (int i = 0; i < argc; i++) {
+        const std::string a = argv[i];
+        if (i > 0 && a == "-j") {
+            storage.push_back("--jobs");
+        } else if (i > 0 && a.size() > 2 && a.rfind("-j", 0) == 0 && a[2] != '-') {
+            storage.push_back("--jobs");
+            storage.push_back(a.substr(2));
+        } else {
+            storage.push_back(a);
+        }
+    }
+    std::vector<char *> out;
+    for (std::string &s : storage)
+        out.push_back(&s[0]);
+    out.push_back(nullptr);
+    return out;
+}
+
+int run(int argc_in, char **argv_in)
+{
+    std::vector<std::string> storage;
+    std::vector<char *> argv_v = with_long_jobs(argc_in, argv_in, storage);
+    const int argc = int(argv_v.size()) - 1;
+    char **argv = argv_v.data();
     cli::Args args(argc, argv, {"observations", "manifest", "output", "fix", "fix-principal-point", "r0",
-                                "image-size", "critical", "principal-point"});
+                                "image-size", "critical", "principal-point", "jobs"});
     if (args.help()) {
         std::fputs(kHelp, stdout);
         return 0;
@@ -70,6 +106,13 @@ int run(int argc, char **argv)
         opt.snooping.critical = args.real("critical"); // finite, else UsageError
         if (!(opt.snooping.critical > 0))
             throw UsageError("--critical must be > 0 (e.g. 3.29, two-sided 0.1 % per test)");
+    }
+
+    if (args.has("jobs")) {
+        const long j = args.integer("jobs");
+        if (j < 1 || j > 1024)
+            throw UsageError("-j, --jobs: " + std::to_string(j) + " is not a count of 1 .. 1024 jobs");
+        opt.jobs = int(j);
     }
 
     const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");

@@ -7,6 +7,7 @@
 // naming the file, line and field.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +40,12 @@ struct GridOptions {
     adjust::FixedMask fixed;         // intrinsics held fixed at every setting
     std::optional<Eigen::Vector2d> principal_point; // fixed (x0, y0), e.g. found by zooming
     adjust::SnoopingOptions snooping;
+    // Settings calibrated at once (std::thread); <= 0: std::thread::hardware_concurrency(). The
+    // result does not depend on it (each setting is calibrated alone, results kept in order).
+    int jobs = 0;
+    // Called after each setting (from the worker that finished it, one call at a time) with the
+    // count done and the total; may be empty.
+    std::function<void(size_t done, size_t total)> progress;
 };
 
 // The calibration of one setting.
@@ -62,8 +69,9 @@ struct GridResult {
 };
 
 // Groups `obs` (images named by a manifest file, or by its base name) by setting and
-// calibrates each. Throws InputError naming the observation's file and line for an image the
-// manifest does not list, and naming the setting for one that cannot be calibrated.
+// calibrates each, options.jobs at a time. Throws InputError naming the observation's file and
+// line for an image the manifest does not list, and naming the setting for one that cannot be
+// calibrated (the first such setting in zoom, focus order, whatever the number of jobs).
 GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string &obs_source,
                           const std::vector<Capture> &captures, const std::string &manifest_source,
                           const GridOptions &options);

@@ -82,6 +82,12 @@ for zf in "0 0 1500" "0 1000 1560" "1000 0 1800" "1000 1000 1870"; do
   for i in 1 2 3; do echo "s${k}_img$i,$1,$2,,1,$((1765597513 + k * 10 + i))" >>"$d/man.csv"; done
 done
 expect 0 "wrote" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" --image-size 700x700 -o "$d/g.csv"
+# -j N: the same GRID.csv for any number of jobs (byte-identical).
+expect 0 "wrote" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" --image-size 700x700 -j 1 -o "$d/g1.csv"
+expect 0 "wrote" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" --image-size 700x700 -j3 -o "$d/g3.csv"
+cmp -s "$d/g1.csv" "$d/g3.csv" || fail "grid -j 1 and -j 3 wrote different GRID.csv"
+cmp -s "$d/g1.csv" "$d/g.csv" || fail "grid -j 1 and the default -j wrote different GRID.csv"
+expect 2 "jobs" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" -j 0 -o "$d/x.csv"
 head -1 "$d/g.csv" | grep -q ",cv_fx,cv_fy,cv_cx,cv_cy,cv_k1,cv_k2,cv_p1,cv_p2,cv_k3,cv_rms$" ||
   fail "GRID.csv has no OpenCV channels"
 expect 0 "bytes" "$zc" table build --grid "$d/g.csv" --image-size 700x700 -o "$d/g.zct"
