@@ -103,8 +103,11 @@ class LensfunMap {
 // A lens of one calibration built in memory (the basis functions are measured on it).
 struct ProbeLens {
     lfLens lens;
-    ProbeLens(double crop, double aspect, lfDistortionModel model, double focal, const double terms[3])
+    ProbeLens(double crop, double aspect, lfDistortionModel model, double focal, const double terms[3],
+              const Eigen::Vector2d &centre)
     {
+        lens.CenterX = float(centre.x());
+        lens.CenterY = float(centre.y());
         lens.SetMaker("zoomcal");
         lens.SetModel("probe");
         lens.AddMount("Generic");
@@ -131,7 +134,7 @@ struct TermFit {
 // with lfModifier) and of the similarity between lensfun's ideal image q and zoomcal's
 // (p_ideal = c + (q - c - t) / m, Gauss-Newton), residuals in observed pixels.
 TermFit fit_terms(lfDistortionModel model, const zc_intrinsics &in, double crop, double focal,
-                  int width, int height)
+                  int width, int height, const Eigen::Vector2d &centre)
 {
     const std::vector<Eigen::Vector2d> q = image_grid(width, height);
     const size_t n = q.size();
@@ -141,7 +144,7 @@ TermFit fit_terms(lfDistortionModel model, const zc_intrinsics &in, double crop,
     for (int k = 0; k < nt; k++) {
         double t[3] = {0, 0, 0};
         t[k] = eps;
-        ProbeLens probe(crop, aspect_of(width, height), model, focal, t);
+        ProbeLens probe(crop, aspect_of(width, height), model, focal, t, centre);
         LensfunMap map(&probe.lens, crop, focal, width, height);
         if (!map.active())
             throw InputError("liblensfun refused a " + std::string(model_name(model)) + " calibration at " +
@@ -196,8 +199,48 @@ TermFit fit_terms(lfDistortionModel model, const zc_intrinsics &in, double crop,
     return fit;
 }
 
+// The pixel (OpenCV frame) lensfun's distortion is centred on for the lens centre shift
+// `centre` (<center x y>): the point a radial displacement field (a poly3 probe through
+// lfModifier) points away from, by least squares: d x (q - c) = 0.
+Eigen::Vector2d lensfun_pixel_centre(double crop, double focal, int width, int height, const Eigen::Vector2d &centre)
+{
+    const double t[3] = {0.1, 0, 0};
+    ProbeLens probe(crop, aspect_of(width, height), LF_DIST_MODEL_POLY3, focal, t, centre);
+    LensfunMap map(&probe.lens, crop, focal, width, height);
+    if (!map.active())
+        throw InputError("liblensfun refused a probe calibration at " + num(focal) + " mm");
+    const std::vector<Eigen::Vector2d> q = image_grid(width, height);
+    Eigen::MatrixXd A(q.size(), 2);
+    Eigen::VectorXd b(q.size());
+    for (size_t i = 0; i < q.size(); i++) {
+        const Eigen::Vector2d d = map(q[i]) - q[i];
+        A.row(long(i)) << -d.y(), d.x();
+        b(long(i)) = d.x() * q[i].y() - d.y() * q[i].x();
+    }
+    return A.colPivHouseholderQr().solve(b);
+}
+
+// The lens centre shift (lensfun's relative units) that centres its distortion on `pixel`:
+// lensfun's centre is affine in the shift; its matrix measured by probing, one Newton step more.
+Eigen::Vector2d lensfun_centre_for(double crop, double focal, int width, int height, const Eigen::Vector2d &pixel)
+{
+    Eigen::Vector2d rel(0, 0);
+    const double h = 0.01;
+    for (int it = 0; it < 3; it++) {
+        const Eigen::Vector2d c0 = lensfun_pixel_centre(crop, focal, width, height, rel);
+        if ((c0 - pixel).norm() < 1e-4)
+            break;
+        Eigen::Matrix2d M;
+        M.col(0) = (lensfun_pixel_centre(crop, focal, width, height, rel + Eigen::Vector2d(h, 0)) - c0) / h;
+        M.col(1) = (lensfun_pixel_centre(crop, focal, width, height, rel + Eigen::Vector2d(0, h)) - c0) / h;
+        rel += M.colPivHouseholderQr().solve(pixel - c0);
+    }
+    return rel;
+}
+
 std::string lensfun_xml(const LensfunOptions &o, double crop, int width, int height,
-                        const std::vector<LensfunNode> &nodes, const std::string &comment)
+                        const std::vector<LensfunNode> &nodes, const std::string &comment,
+                        const Eigen::Vector2d &centre)
 {
     std::ostringstream x;
     x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" << comment
@@ -208,8 +251,10 @@ std::string lensfun_xml(const LensfunOptions &o, double crop, int width, int hei
       << "        <mount>" << o.mount << "</mount>\n"
       << "        <cropfactor>" << num(crop) << "</cropfactor>\n"
       << "        <aspect-ratio>" << std::max(width, height) << ":" << std::min(width, height)
-      << "</aspect-ratio>\n"
-      << "        <calibration>\n";
+      << "</aspect-ratio>\n";
+    if (centre.x() != 0 || centre.y() != 0)
+        x << "        <center x=\"" << num(centre.x()) << "\" y=\"" << num(centre.y()) << "\"/>\n";
+    x << "        <calibration>\n";
     for (const LensfunNode &nd : nodes) {
         x << "            <distortion model=\"" << nd.model << "\" focal=\"" << num(nd.focal_mm) << "\"";
         if (nd.model == "poly3")
@@ -527,6 +572,15 @@ LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &o)
         base.push_back(nd);
         ins.push_back(in);
     }
+    // lensfun's distortion centre is one for the lens (<center>): the mean principal point.
+    Eigen::Vector2d pp(0, 0);
+    for (const zc_intrinsics &in : ins)
+        pp += Eigen::Vector2d(double(in.x0), (H - 1) - double(in.y0)) / double(ins.size());
+    const Eigen::Vector2d centre = lensfun_centre_for(out.crop_factor, base.front().focal_mm, W, H, pp);
+    out.centre[0] = centre.x();
+    out.centre[1] = centre.y();
+    out.centre_px[0] = pp.x();
+    out.centre_px[1] = pp.y();
     // One model for every focal length (lensfun interpolates the terms between calibrations of
     // the same model): the simplest whose worst node is within max_residual_px, else the best.
     double best_worst = INFINITY;
@@ -535,14 +589,14 @@ LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &o)
         double worst = 0;
         for (size_t k = 0; k < nodes.size() && worst < INFINITY; k++) {
             LensfunNode &nd = nodes[k];
-            const TermFit fit = fit_terms(m, ins[k], out.crop_factor, nd.focal_mm, W, H);
+            const TermFit fit = fit_terms(m, ins[k], out.crop_factor, nd.focal_mm, W, H, centre);
             if (!fit.ok) {
                 worst = INFINITY;
                 break;
             }
             nd.model = model_name(m);
             std::copy(fit.terms, fit.terms + 3, nd.terms);
-            const std::string xml = lensfun_xml(o, out.crop_factor, W, H, {nd}, "");
+            const std::string xml = lensfun_xml(o, out.crop_factor, W, H, {nd}, "", centre);
             lensfun_residual(xml, o.maker, o.model, out.crop_factor, nd.focal_mm, ins[k], W, H, &nd.rms_px,
                              &nd.max_px, &nd.scale);
             worst = std::max(worst, nd.max_px);
@@ -559,7 +613,8 @@ LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &o)
     std::ostringstream c;
     c << "<!-- zoomcal table export --format lensfun: " << out.nodes.size() << " zoom settings at focus "
       << num(f) << "; image " << W << " x " << H << " px, sensor " << num(o.sensor.width_mm) << " x "
-      << num(o.sensor.height_mm) << " mm.\n"
+      << num(o.sensor.height_mm) << " mm; distortion centre (the mean principal point) at pixel ("
+      << num(pp.x()) << ", " << num(pp.y()) << "), top-left origin, v down.\n"
       << "     Per focal length: zoom setting, lensfun model, largest and rms distance (px) between lensfun's\n"
       << "     correction and zoomcal's model over the image, and the corrected image's scale:\n";
     for (const LensfunNode &nd : out.nodes)
@@ -568,7 +623,7 @@ LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &o)
     if (!skipped.empty())
         c << "     zoom settings with a focal length already listed, left out:" << skipped << "\n";
     c << "-->\n";
-    out.xml = lensfun_xml(o, out.crop_factor, W, H, out.nodes, c.str());
+    out.xml = lensfun_xml(o, out.crop_factor, W, H, out.nodes, c.str(), centre);
     // The whole file, as liblensfun reads it, at every focal length.
     for (size_t k = 0; k < out.nodes.size(); k++) {
         double rms, mx, s;

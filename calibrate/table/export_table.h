@@ -85,13 +85,17 @@ struct LensfunNode {
 struct LensfunExport {
     std::string xml;
     double crop_factor = 0;
+    double centre[2] = {0, 0};    // <center x y>: lensfun's shift of the distortion centre
+    double centre_px[2] = {0, 0}; // the pixel it puts the centre on (OpenCV frame)
     std::vector<LensfunNode> nodes;
     double worst_max_px = 0;
 };
 
 // The lensfun XML (lensfun database version 1, liblensfun 0.3.x) of table `t` at one focus
 // setting: a <lens> with one <distortion> calibration per stored zoom node, focal length in mm
-// from the sensor size, crop factor 43.2666 mm / sensor diagonal, aspect ratio W / H. Per node
+// from the sensor size, crop factor 43.2666 mm / sensor diagonal, aspect ratio W / H, and the
+// lens centre shift <center x y> that puts lensfun's distortion centre on the nodes' mean
+// principal point (measured through lfModifier: lensfun's centre is one per lens). Per node
 // the simplest of lensfun's models poly3, poly5, ptlens whose largest residual is within
 // max_residual_px is taken (else ptlens); its terms are fitted to zoomcal's map by least squares
 // in lensfun's own normalisation (its basis functions are measured through lfModifier), with

@@ -26,15 +26,16 @@ namespace {
 const int W = 640, H = 480;
 
 // A simulated zoom lens (the demo's: 640 x 480, fx 1280 .. 11100 px, barrel distortion fading
-// towards tele), principal point at the image centre, no decentring: what lensfun can hold.
+// towards tele), the principal point 2.5 px off the image centre and moving by 1 px, no
+// decentring: what lensfun can hold (its distortion centre, <center>, is one per lens).
 const char *const kGrid =
     "zoom,focus,fx,fy,x0,y0,a1,a2\n"
-    "0,0,1280,1280,319.5,239.5,-2.0e-3,1e-5\n"
-    "0,1000,1320,1320,319.5,239.5,-1.9e-3,1e-5\n"
-    "500,0,3500,3500,319.5,239.5,-1.2e-3,5e-6\n"
-    "500,1000,3600,3600,319.5,239.5,-1.1e-3,5e-6\n"
-    "1000,0,10800,10800,319.5,239.5,-4e-4,0\n"
-    "1000,1000,11100,11100,319.5,239.5,-4e-4,0\n";
+    "0,0,1280,1280,322.4,236.8,-2.0e-3,1e-5\n"
+    "0,1000,1320,1320,322.6,236.6,-1.9e-3,1e-5\n"
+    "500,0,3500,3500,322.0,237.0,-1.2e-3,5e-6\n"
+    "500,1000,3600,3600,322.1,237.1,-1.1e-3,5e-6\n"
+    "1000,0,10800,10800,321.5,237.5,-4e-4,0\n"
+    "1000,1000,11100,11100,321.6,237.6,-4e-4,0\n";
 
 std::vector<uint8_t> table_of(const std::string &csv, double width = W, double height = H)
 {
@@ -107,6 +108,8 @@ void lensfun_reads_the_export_and_follows_zoomcal(void **)
     assert_string_equal(lf_mlstr_get(lens->Maker), "zoomcal");
     // Crop factor of a 6.4 x 4.8 mm sensor.
     assert_true(std::fabs(lens->CropFactor - 43.2666 / 8.0) < 1e-3);
+    // The lens centre shift is written (the principal point is off the centre).
+    assert_true(lens->CenterX != 0 && lens->CenterY != 0);
     size_t n = 0;
     for (; lens->CalibDistortion && lens->CalibDistortion[n]; n++) {
     }
@@ -149,8 +152,8 @@ void expect_input_error(const std::function<void()> &fn, const std::string &part
 
 void refusals(void **)
 {
-    // Decentring and a principal point 3 px off the centre: lensfun's radial models, centred
-    // on the image, cannot follow to 0.05 px: refused naming the node and the figure.
+    // Decentring (p1 2e-7 /px, about 0.1 px at the corners): lensfun's radial models cannot
+    // follow to 0.05 px: refused naming the node and the figure.
     const std::string off =
         "zoom,focus,fx,fy,x0,y0,a1,p1,p2\n"
         "0,0,1280,1280,322.4,236.8,-2.0e-3,2e-7,-1e-7\n"
