@@ -11,6 +11,7 @@ equal the grid's own OpenCV fit (GRID.csv's cv_rms at that setting, read with Py
 module) to 1e-6 relative. A camera matrix 0.1 % off must not (the check can fail).
 """
 import csv
+import os
 import sys
 
 import cv2
@@ -54,10 +55,13 @@ def main():
         fail("no image of the manifest at zoom %g focus %g" % (zoom, focus))
     pts = {}
     for r in csv.DictReader(line for line in open(obs_path) if not line.startswith("#")):
-        if r["image"] in images:
+        # OBS.csv names a manifest file, or a path with its base name (as zoomcal grid matches)
+        if r["image"] in images or os.path.basename(r["image"]) in {os.path.basename(i) for i in images}:
             pts.setdefault(r["image"], []).append(
                 ([float(r["X"]), float(r["Y"]), float(r["Z"])], [float(r["x"]), (H - 1) - float(r["y"])]))
     views = [(np.array([p[0] for p in v]), np.array([p[1] for p in v])) for v in pts.values()]
+    if not views:
+        fail("OBS.csv has no observation of the setting's images")
     grid_rms = None
     for r in csv.DictReader(line for line in open(grid_path) if not line.startswith("#")):
         if float(r["zoom"]) == zoom and float(r["focus"]) == focus:
