@@ -1,6 +1,7 @@
 // `zoomcal table build|lookup|info|check`: the command-line side of the table builder
 // (file I/O and printing); the math is in table/builder.cpp, the lookup in lib.
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -326,6 +327,9 @@ int cmd_info(int argc, char **argv)
         std::fputs(kUsage, stdout);
         return 0;
     }
+    // A reader that stops early (`table info T.zct | head`, under pipefail) is not an error:
+    // without SIGPIPE the remaining writes fail quietly and the command still exits 0.
+    std::signal(SIGPIPE, SIG_IGN);
     const std::string path = table_arg(a);
     const TableImage image = TableImage::read(path);
     const zc_table &t = image.table();

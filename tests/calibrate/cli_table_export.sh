@@ -91,6 +91,8 @@ expect 2 "jobs" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" -
 head -1 "$d/g.csv" | grep -q ",cv_fx,cv_fy,cv_cx,cv_cy,cv_k1,cv_k2,cv_p1,cv_p2,cv_k3,cv_rms$" ||
   fail "GRID.csv has no OpenCV channels"
 expect 0 "bytes" "$zc" table build --grid "$d/g.csv" --image-size 700x700 -o "$d/g.zct"
+# A reader that stops early is not an error (pipefail: make demo's `table info | head`).
+"$zc" table info "$d/g.zct" | head -1 >/dev/null || fail "table info | head -1 exited $?"
 for zf in "0 1000" "1000 0"; do
   set -- $zf
   "$zc" table lookup "$d/g.zct" --zoom $1 --focus $2 --format opencv >"$d/l.yaml" || fail "lookup --format opencv"
