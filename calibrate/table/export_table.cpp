@@ -554,6 +554,9 @@ LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &o)
     size_t nz, nf;
     zc_table_axes(&t, &zoom, &nz, &focus, &nf);
     const double f = o.focus_given ? o.focus : focus[nf / 2];
+    if (!(f >= focus[0] && f <= focus[nf - 1]))
+        throw InputError("lensfun: --focus " + num(f) + " is outside the table's focus axis (" + num(focus[0]) +
+                         " .. " + num(focus[nf - 1]) + ")");
     std::vector<zc_intrinsics> ins;
     std::vector<LensfunNode> base;
     std::string skipped;

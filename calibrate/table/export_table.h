@@ -95,16 +95,18 @@ struct LensfunExport {
 // setting: a <lens> with one <distortion> calibration per stored zoom node, focal length in mm
 // from the sensor size, crop factor 43.2666 mm / sensor diagonal, aspect ratio W / H, and the
 // lens centre shift <center x y> that puts lensfun's distortion centre on the nodes' mean
-// principal point (measured through lfModifier: lensfun's centre is one per lens). Per node
-// the simplest of lensfun's models poly3, poly5, ptlens whose largest residual is within
-// max_residual_px is taken (else ptlens); its terms are fitted to zoomcal's map by least squares
+// principal point (measured through lfModifier: lensfun's centre is one per lens). One model
+// for every focal length: the simplest of poly3, poly5, ptlens whose worst node is within
+// max_residual_px (else the closest); its terms are fitted to zoomcal's map by least squares
 // in lensfun's own normalisation (its basis functions are measured through lfModifier), with
-// the ideal image's scale and offset free. The residual reported is then measured on the XML
-// as liblensfun loads it: lfModifier's ideal -> observed map, zoomcal's observed -> ideal
-// (zc_undistort_point) of the result, and the best similarity between the two ideal images,
-// on a 25 x 19 grid over the image, corners included. InputError when the table has no image
-// size, two nodes give the same focal length, liblensfun refuses the XML, or the residual of
-// a node exceeds max_residual_px (naming the node, the focal length and the figure).
+// the ideal image's scale and offset free. A zoom node whose focal length (as written) is
+// already listed is left out (named in the file's comment). The residual reported is measured
+// on the XML as liblensfun loads it: lfModifier's ideal -> observed map, zoomcal's observed ->
+// ideal (zc_undistort_point) of the result, and the best similarity between the two ideal
+// images, on a 25 x 19 grid over the image, corners included. InputError when the table has
+// no image size, the focus setting is outside the table's focus axis, liblensfun refuses the
+// XML, or the residual of a node exceeds max_residual_px (naming the node, the focal length
+// and the figure).
 LensfunExport export_lensfun(const zc_table &t, const LensfunOptions &options);
 
 // The residual of lensfun's correction against zoomcal's intrinsics `in` (see export_lensfun)

@@ -62,6 +62,8 @@ expect 2 "ulens or lensfun" "$zc" table export "$d/lens.zct" --format opencv --s
 expect 2 "for --format lensfun" "$zc" table export "$d/lens.zct" --format ulens --sensor-width 6 --focus 3 -o "$d/x"
 expect 2 "must be > 0" "$zc" table export "$d/lens.zct" --format ulens --sensor-width -6 -o "$d/x"
 expect 2 "XML" "$zc" table export "$d/lens.zct" --format lensfun --sensor-width 6 --model "a<b" -o "$d/x"
+expect 1 "outside the table's focus axis" "$zc" table export "$d/lens.zct" --format lensfun --pixel-pitch 10 \
+  --max-residual 0.2 --focus 2000 -o "$d/x"
 expect 1 "no such file\|cannot" "$zc" table export "$d/none.zct" --format ulens --sensor-width 6 -o "$d/x"
 expect 0 "bytes" "$zc" table build --grid "$d/grid.csv" -o "$d/nosize.zct"
 expect 1 "no image size" "$zc" table export "$d/nosize.zct" --format ulens --sensor-width 6 -o "$d/x"
