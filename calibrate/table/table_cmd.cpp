@@ -1,6 +1,7 @@
 // `zoomcal table build|lookup|info|check`: the command-line side of the table builder
 // (file I/O and printing); the math is in table/builder.cpp, the lookup in lib.
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -13,8 +14,10 @@
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
+#include "export/camera_export.h"
 #include "table/builder.h"
 #include "table/emit_c.h"
+#include "table/export_table.h"
 #include "table/grid.h"
 #include "table/import_lensfun.h"
 #include "table/table_image.h"
@@ -26,9 +29,11 @@ namespace {
 
 const char *const kUsage =
     "usage: zoomcal table build --grid GRID.csv -o OUT.zct [--emit-c OUT.c] [options]\n"
-    "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json]\n"
+    "       zoomcal table lookup TABLE.zct --zoom Z --focus F [--json | --format opencv|ros]\n"
     "       zoomcal table info TABLE.zct\n"
     "       zoomcal table check TABLE.zct --grid HELD_OUT.csv\n"
+    "       zoomcal table export TABLE.zct --format ulens|lensfun -o FILE (--sensor-width MM |\n"
+    "         --pixel-pitch UM)   (Unreal lens file, lensfun XML; --help for more)\n"
     "       zoomcal table import-lensfun --maker M --model L --image-size WxH [--crop-factor C]\n"
     "         [--r0 PX] -o GRID.csv   (a lens of lensfun's database; --help for more)\n"
     "\n"
@@ -53,6 +58,10 @@ const char *const kUsage =
     "lookup: every channel's value (its calibration sigma, and the builder's estimate of the\n"
     "  interpolation error, both in the channel's units) at a setting; outside the grid the setting is\n"
     "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json).\n"
+    "  --format opencv|ros: K and D at the setting in OpenCV's model and frame (v down), as an\n"
+    "  OpenCV calibration-sample YAML or a ROS camera_info YAML (--camera-name NAME), from the\n"
+    "  table's cv_* channels (OpenCV's model re-adjusted per setting by `zoomcal grid\n"
+    "  --image-size`), each interpolated on its own: no conversion at run time.\n"
     "info: sizes, axes, channels and the provenance text.\n"
     "check: error per channel at held-out settings (any CSV of the GRID format, not\n"
     "  necessarily rectilinear): median and max, absolute and relative.\n";
@@ -184,17 +193,85 @@ std::string table_arg(const cli::Args &a)
     return a.positional()[0];
 }
 
+// K and D of OpenCV's model at a setting from the table's cv_* channels (zoom/zoom_grid.h),
+// in OpenCV's pixel frame; the image size from the table. InputError naming the table and the
+// missing channels (a table built from a GRID.csv without them), an unknown image size, or a
+// lookup that fails; clamping as zc_table_eval (*clamped set).
+exporting::CameraExport opencv_at(const zc_table &t, const std::string &path, double zoom, double focus,
+                                  bool *clamped)
+{
+    const char *names[] = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2",
+                           "cv_p1", "cv_p2", "cv_k3", "cv_k4", "cv_k5", "cv_k6"};
+    int ch[12];
+    std::string missing;
+    for (int k = 0; k < 9; k++)
+        if (zc_table_channel(&t, names[k], &ch[k]) != ZC_OK)
+            missing += std::string(missing.empty() ? "" : ", ") + names[k];
+    if (!missing.empty())
+        throw InputError(path + ": no OpenCV channels (missing " + missing +
+                         "): --format opencv|ros needs a table built from the GRID.csv of `zoomcal grid "
+                         "--image-size WxH` (which re-adjusts OpenCV's model at every setting)");
+    int n = 9;
+    for (int k = 9; k < 12; k++)
+        if (zc_table_channel(&t, names[k], &ch[k]) == ZC_OK)
+            n = k + 1;
+    if (n != 9 && n != 12)
+        throw InputError(path + ": cv_k4, cv_k5 and cv_k6 must come together (the rational model)");
+    if (!(t.image_width > 0 && t.image_height > 0))
+        throw InputError(path + ": the table has no image size: OpenCV's cy cannot be placed");
+    double v[12];
+    for (int k = 0; k < n; k++) {
+        zc_real x;
+        const int rc = zc_table_eval(&t, ch[k], zc_real(zoom), zc_real(focus), &x);
+        if (rc < 0)
+            throw InputError(path + ": lookup of " + names[k] + " at zoom " + num(zoom) + ", focus " + num(focus) +
+                             " failed: " + zc_status_str(rc));
+        *clamped = *clamped || rc == ZC_WARN_CLAMPED;
+        v[k] = double(x);
+    }
+    exporting::CameraExport cam;
+    cam.width = int(t.image_width);
+    cam.height = int(t.image_height);
+    cam.K << v[0], 0, v[2], 0, v[1], v[3], 0, 0, 1;
+    cam.D = Eigen::VectorXd::Zero(n == 12 ? 8 : 5);
+    for (int k = 0; k < int(cam.D.size()); k++)
+        cam.D(k) = v[4 + k];
+    cam.source = path + " at zoom " + num(zoom) + ", focus " + num(focus);
+    exporting::validate(cam);
+    return cam;
+}
+
 int cmd_lookup(int argc, char **argv)
 {
-    cli::Args a(argc, argv, {"zoom", "focus"}, {"json"});
+    cli::Args a(argc, argv, {"zoom", "focus", "format", "camera-name"}, {"json"});
     if (a.help()) {
         std::fputs(kUsage, stdout);
         return 0;
     }
     const std::string path = table_arg(a);
     const double zoom = a.real("zoom"), focus = a.real("focus");
+    const std::string format = a.str("format", "");
+    if (a.has("format") && format != "opencv" && format != "ros")
+        throw UsageError("--format '" + format + "': expected opencv or ros");
+    if (a.has("format") && a.flag("json"))
+        throw UsageError("--json and --format exclude each other");
+    if (a.has("camera-name") && format != "ros")
+        throw UsageError("--camera-name is for --format ros");
     const TableImage image = TableImage::read(path);
     const zc_table &t = image.table();
+    if (!format.empty()) {
+        bool clamped = false;
+        const exporting::CameraExport cam = opencv_at(t, path, zoom, focus, &clamped);
+        if (clamped)
+            std::fprintf(stderr,
+                         "zoomcal table lookup: warning: zoom %s, focus %s is outside the table: clamped to the "
+                         "edge\n",
+                         num(zoom).c_str(), num(focus).c_str());
+        const std::string text = format == "opencv" ? exporting::format_opencv(cam)
+                                                    : exporting::format_ros(cam, a.str("camera-name", "camera"));
+        std::fputs(text.c_str(), stdout);
+        return 0;
+    }
     std::vector<zc_real> v(t.n_channels);
     const int rc = zc_table_eval_all(&t, zc_real(zoom), zc_real(focus), v.data(), v.size());
     if (rc < 0)
@@ -250,6 +327,9 @@ int cmd_info(int argc, char **argv)
         std::fputs(kUsage, stdout);
         return 0;
     }
+    // A reader that stops early (`table info T.zct | head`, under pipefail) is not an error:
+    // without SIGPIPE the remaining writes fail quietly and the command still exits 0.
+    std::signal(SIGPIPE, SIG_IGN);
     const std::string path = table_arg(a);
     const TableImage image = TableImage::read(path);
     const zc_table &t = image.table();
@@ -361,10 +441,12 @@ int run_table_command(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (action == "check")
         return cmd_check(argc - 1, argv + 1);
+    if (action == "export")
+        return run_table_export(argc - 1, argv + 1);
     if (action == "import-lensfun")
         return run_import_lensfun(argc - 1, argv + 1);
     throw UsageError("unknown action '" + action +
-                     "' (build, lookup, info, check or import-lensfun)");
+                     "' (build, lookup, info, check, export or import-lensfun)");
 }
 
 ZC_REGISTER_COMMAND(table, "table", "build, look up, describe and check zoom/focus tables",

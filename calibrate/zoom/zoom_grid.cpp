@@ -2,10 +2,14 @@
 #include "adjust/robust.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "adjust/from_observations.h"
 #include "cli/command.h"
@@ -132,6 +136,13 @@ SettingResult calibrate_setting(double zoom, double focus, const std::vector<Obs
     r.redundancy = sr.result.statistics.redundancy;
     r.removed = sr.removed.size();
     r.converged = sr.result.converged;
+    if (options.size.width > 0) {
+        try {
+            r.opencv = adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, options.size);
+        } catch (const InputError &e) {
+            throw InputError(where + ": OpenCV's model: " + e.what());
+        }
+    }
     return r;
 }
 
@@ -160,8 +171,45 @@ GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string
     for (const auto &c : captures)
         if (!seen.count(&c))
             out.unobserved.push_back(c.file);
+    std::vector<const std::pair<const std::pair<double, double>, std::vector<Observation>> *> todo;
     for (const auto &g : groups)
-        out.settings.push_back(calibrate_setting(g.first.first, g.first.second, g.second, obs_source, options));
+        todo.push_back(&g);
+    const size_t n = todo.size();
+    std::vector<std::optional<SettingResult>> results(n);
+    std::vector<std::exception_ptr> errors(n);
+    std::atomic<size_t> next{0};
+    std::mutex report;
+    size_t done = 0;
+    auto work = [&] {
+        for (size_t i = next++; i < n; i = next++) {
+            try {
+                results[i] = calibrate_setting(todo[i]->first.first, todo[i]->first.second, todo[i]->second,
+                                               obs_source, options);
+            } catch (...) {
+                errors[i] = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lock(report);
+            done++;
+            if (options.progress)
+                options.progress(done, n);
+        }
+    };
+    size_t jobs = options.jobs > 0 ? size_t(options.jobs) : size_t(std::max(1u, std::thread::hardware_concurrency()));
+    jobs = std::min(jobs, std::max<size_t>(n, 1));
+    if (jobs <= 1) {
+        work();
+    } else {
+        std::vector<std::thread> pool;
+        for (size_t t = 0; t < jobs; t++)
+            pool.emplace_back(work);
+        for (auto &t : pool)
+            t.join();
+    }
+    for (size_t i = 0; i < n; i++)
+        if (errors[i])
+            std::rethrow_exception(errors[i]);
+    for (auto &r : results)
+        out.settings.push_back(std::move(*r));
     return out;
 }
 
@@ -189,6 +237,14 @@ std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
         s += std::string(",") + adjust::intrinsic_name(k);
     for (int k : with_sigma)
         s += std::string(",sigma_") + adjust::intrinsic_name(k);
+    bool cv = !grid.settings.empty(), rational = false;
+    for (const auto &r : grid.settings) {
+        cv = cv && r.opencv.has_value();
+        rational = rational || (r.opencv && r.opencv->rational());
+    }
+    if (cv)
+        for (const std::string &n : opencv_channel_names(rational))
+            s += "," + n;
     s += "\n";
     for (const auto &r : grid.settings) {
         s += number(r.zoom) + "," + number(r.focus);
@@ -196,9 +252,26 @@ std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
             s += "," + number(r.value(k));
         for (int k : with_sigma)
             s += "," + number(r.sigma(k));
+        if (cv) {
+            const adjust::OpenCvModel &m = *r.opencv;
+            const Eigen::Matrix3d &K = m.camera_matrix;
+            s += "," + number(K(0, 0)) + "," + number(K(1, 1)) + "," + number(K(0, 2)) + "," + number(K(1, 2));
+            for (int k = 0; k < (rational ? 8 : 5); k++)
+                s += "," + number(k < m.distortion.size() ? m.distortion(k) : 0.0);
+            s += "," + number(m.rms);
+        }
         s += "\n";
     }
     return s;
+}
+
+std::vector<std::string> opencv_channel_names(bool rational)
+{
+    std::vector<std::string> n = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2", "cv_p1", "cv_p2", "cv_k3"};
+    if (rational)
+        n.insert(n.end(), {"cv_k4", "cv_k5", "cv_k6"});
+    n.push_back("cv_rms");
+    return n;
 }
 
 } // namespace zc::zoom

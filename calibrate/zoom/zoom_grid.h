@@ -7,12 +7,14 @@
 // naming the file, line and field.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "adjust/adjustment.h"
 #include "adjust/initial.h"
+#include "adjust/opencv_export.h"
 #include "adjust/snooping.h"
 #include "io/observations.h"
 
@@ -38,6 +40,12 @@ struct GridOptions {
     adjust::FixedMask fixed;         // intrinsics held fixed at every setting
     std::optional<Eigen::Vector2d> principal_point; // fixed (x0, y0), e.g. found by zooming
     adjust::SnoopingOptions snooping;
+    // Settings calibrated at once (std::thread); <= 0: std::thread::hardware_concurrency(). The
+    // result does not depend on it (each setting is calibrated alone, results kept in order).
+    int jobs = 0;
+    // Called after each setting (from the worker that finished it, one call at a time) with the
+    // count done and the total; may be empty.
+    std::function<void(size_t done, size_t total)> progress;
 };
 
 // The calibration of one setting.
@@ -50,6 +58,9 @@ struct SettingResult {
     int redundancy = 0;
     size_t removed = 0;              // observations removed by data snooping
     bool converged = false;
+    // OpenCV's model re-adjusted to the same (cleaned) observations (adjust_opencv), when the
+    // real image size is known (GridOptions::size not 0 x 0).
+    std::optional<adjust::OpenCvModel> opencv;
 };
 
 struct GridResult {
@@ -58,14 +69,22 @@ struct GridResult {
 };
 
 // Groups `obs` (images named by a manifest file, or by its base name) by setting and
-// calibrates each. Throws InputError naming the observation's file and line for an image the
-// manifest does not list, and naming the setting for one that cannot be calibrated.
+// calibrates each, options.jobs at a time. Throws InputError naming the observation's file and
+// line for an image the manifest does not list, and naming the setting for one that cannot be
+// calibrated (the first such setting in zoom, focus order, whatever the number of jobs).
 GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string &obs_source,
                           const std::vector<Capture> &captures, const std::string &manifest_source,
                           const GridOptions &options);
 
 // GRID.csv (docs/formats.md): zoom,focus,<channel>...,sigma_<channel>... with one channel per
-// intrinsic that is not fixed at zero everywhere, and a sigma column for the free ones.
+// intrinsic that is not fixed at zero everywhere, and a sigma column for the free ones; then,
+// when every setting has its OpenCV re-adjustment, OpenCV's model in OpenCV's frame (u right,
+// v down, pixels; adjust/opencv_export.h) as the channels cv_fx, cv_fy, cv_cx, cv_cy, cv_k1,
+// cv_k2, cv_p1, cv_p2, cv_k3 (+ cv_k4, cv_k5, cv_k6 when any setting needed the rational
+// model; 0 at the others, the same model) and cv_rms (the re-adjustment's rms, px).
 std::string format_grid_csv(const GridResult &grid, const GridOptions &options);
+
+// The OpenCV channels' names in GRID.csv order, k4..k6 included when `rational`.
+std::vector<std::string> opencv_channel_names(bool rational);
 
 } // namespace zc::zoom
