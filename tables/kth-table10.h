@@ -9,7 +9,7 @@
 extern "C" {
 #endif
 
-extern const unsigned char zc_table_kth_table10[10640]; /* 8-byte aligned */
+extern const unsigned char zc_table_kth_table10[10688]; /* 8-byte aligned */
 extern const size_t zc_table_kth_table10_size;
 
 #ifdef __cplusplus

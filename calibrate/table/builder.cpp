@@ -14,6 +14,8 @@
 
 namespace zc::table {
 
+
+
 const char *space_name(Space s) { return s == Space::log ? "log" : "value"; }
 
 const char *abscissa_name(Abscissa a)
@@ -156,7 +158,7 @@ static double error_amplitude(const std::vector<Removal> &r)
         return 0;
     std::sort(a.begin(), a.end());
     const size_t n = a.size();
-    return n % 2 ? a[n / 2] : 0.5 * (a[n / 2 - 1] + a[n / 2]);
+    return kErrorScale * (n % 2 ? a[n / 2] : 0.5 * (a[n / 2 - 1] + a[n / 2]));
 }
 
 static double identity(double x) { return x; }
@@ -254,7 +256,10 @@ ChannelChoice choose(const Grid &grid, size_t channel, const BuildOptions &optio
             ChannelChoice c;
             c.space = spaces[k];
             c.abscissa = ab;
-            c.zoom = choose_axis(grid, channel, Axis::zoom, c.space, schemes, ab);
+            c.zoom = choose_axis(grid, channel, Axis::zoom, c.space,
+                                 options.zoom_scheme ? std::vector<Scheme>{*options.zoom_scheme}
+                                                     : schemes,
+                                 ab);
             c.focus = choose_axis(grid, channel, Axis::focus, c.space, schemes, ab);
             const double score = c.zoom.loo.rms + c.focus.loo.rms;
             if (ab == abscissas.front())
@@ -351,7 +356,9 @@ static std::string provenance_text(const Grid &grid, const BuildOptions &opt,
       << "), " << channels.size() << " channel(s); r0 " << opt.r0 << " px; image "
       << opt.image_width << " x " << opt.image_height << " px\n";
     if (opt.zoom_is_focal)
-        o << "zoom axis: focal length\n";
+        o << "zoom axis: focal length; each channel's default: value space, over 1/zoom, "
+             "damped scheme along zoom, unless its free choice has a leave-one-out score below "
+          << kFocalSwitch << " times the default's\n";
     if (stored_nz != grid.nz())
         o << "stored axes: the calibrated nodes and inserted ones (" << stored_nz << " zoom nodes"
           << (opt.zoom_is_focal ? ", neighbour ratio <= 1.1" : "")
@@ -359,8 +366,8 @@ static std::string provenance_text(const Grid &grid, const BuildOptions &opt,
              "interpolant (over its abscissa along zoom), so lookups are those of the "
              "calibrated grid\n";
     o << "interpolation error (zc_table_interp_error): A h^" << kErrorExponent
-      << " 4 s (1 - s) per axis in a calibrated cell of width h (in the abscissa), A the median "
-         "over the leave-one-out removals; root sum of squares of both axes\n";
+      << " 4 s (1 - s) per axis in a calibrated cell of width h (in the abscissa), A " << kErrorScale
+      << " times the median over the leave-one-out removals; root sum of squares of both axes\n";
     o << "leave-one-out: every interior zoom row (focus column) removed, rebuilt from the rest "
          "and read back; median / max error, relative to the value (or to the channel's "
          "largest magnitude where marked); scheme: the simplest within one standard error of "
@@ -653,33 +660,34 @@ BuiltTable build_table(const Grid &grid, const BuildOptions &options)
     BuiltTable t;
     std::vector<std::vector<double>> nodes_u;
     bool refine = false;
-    // Over a zoom axis of focal lengths one abscissa and one scheme for the whole table: the
-    // terms of one lens model (a, b, c) are fitted together and trade off against each other,
-    // so a per-channel choice from 3 or 4 removals each follows noise and breaks their
-    // combination; the sum of the channels' leave-one-out scores chooses instead (the space
-    // stays per channel).
+    // Over a zoom axis of focal lengths the default is the same for every channel: value
+    // space, 1/f abscissa, damped scheme along zoom (the focus scheme is chosen as usual). On
+    // lensfun's database (makers A-M, bench/bench_lensfun.cpp) it beat every other fixed
+    // (space, abscissa, scheme), and choosing among them by the lens's own leave-one-out score
+    // did worse than keeping it (about 1.05x against 0.93x of lensfun's error at the median):
+    // with 5 to 10 nodes the scores mostly follow the calibrations' noise, and the terms of one
+    // lens model (a, b, c) trade off against each other, so choices made per term break their
+    // combination. A channel takes its own free choice (choose) only when that is clearly
+    // better: its leave-one-out score below kFocalSwitch times the default's (a smooth channel
+    // such as fx, which the 1/f abscissa does not suit).
     std::vector<ChannelChoice> pooled;
     if (options.zoom_is_focal && !options.abscissa && grid.nz() >= 3 && grid.zoom.front() > 0) {
-        double best = 0;
-        std::vector<std::optional<Scheme>> schemes = {options.scheme};
-        if (!options.scheme)
-            schemes = {Scheme::parabolic, Scheme::natural, Scheme::pchip, Scheme::akima};
-        for (Abscissa a : {Abscissa::zoom, Abscissa::inverse, Abscissa::log})
-            for (const std::optional<Scheme> &sc : schemes) {
-                BuildOptions o = options;
-                o.abscissa = a;
-                o.scheme = sc;
-                std::vector<ChannelChoice> cs;
-                double score = 0;
-                for (size_t k = 0; k < grid.channels.size(); k++) {
-                    cs.push_back(choose(grid, k, o));
-                    score += cs.back().zoom.loo.rms + cs.back().focus.loo.rms;
-                }
-                if (pooled.empty() || score < best) {
-                    pooled = cs;
-                    best = score;
-                }
+        BuildOptions o = options;
+        o.abscissa = Abscissa::inverse;
+        if (!options.space && !options.scheme && !options.zoom_scheme)
+            o.space = Space::value;
+        if (!options.scheme && !options.zoom_scheme)
+            o.zoom_scheme = Scheme::damped;
+        for (size_t k = 0; k < grid.channels.size(); k++) {
+            ChannelChoice c = choose(grid, k, o);
+            if (!options.scheme && !options.zoom_scheme && !options.space) {
+                ChannelChoice free = choose(grid, k, options);
+                if (free.zoom.loo.rms + free.focus.loo.rms <
+                    kFocalSwitch * (c.zoom.loo.rms + c.focus.loo.rms))
+                    c = free;
             }
+            pooled.push_back(c);
+        }
     }
     for (size_t k = 0; k < grid.channels.size(); k++) {
         BuiltChannel c;

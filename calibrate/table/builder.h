@@ -44,6 +44,10 @@ const char *abscissa_name(Abscissa a);
 double abscissa_of(Abscissa a, double zoom);       // u(zoom)
 double abscissa_slope(Abscissa a, double zoom);    // du/dzoom
 constexpr double kRefineRatio = 1.1;
+// Over a zoom axis of focal lengths (build_table): another (abscissa, scheme) replaces the
+// default (1/f, damped) only when its summed leave-one-out score is below this times the
+// default's.
+constexpr double kFocalSwitch = 0.1;
 
 // Summary of leave-one-out errors: relative (|est - true| / |true|) for strictly positive
 // channels, else relative to the channel's largest magnitude.
@@ -82,6 +86,7 @@ struct ChannelChoice {
 struct BuildOptions {
     std::optional<Space> space;    // force a space for every channel (log needs values > 0)
     std::optional<Scheme> scheme;  // force a scheme for both axes of every channel
+    std::optional<Scheme> zoom_scheme; // force the zoom axis's scheme only (overrides `scheme`)
     // The zoom axis is a focal length (any unit proportional to it, e.g. mm), all > 0: the
     // builder then also tries the inverse and log abscissas along zoom (Abscissa).
     bool zoom_is_focal = false;
@@ -127,8 +132,13 @@ std::vector<double> node_data(const std::vector<double> &zoom, const std::vector
 // expected from one axis is  A h^kErrorExponent 4 s (1 - s);  the two axes combine as the root
 // sum of squares. A per channel and axis is the median over the leave-one-out removals of
 // |error| / (H^kErrorExponent 4 s (1 - s)), H the width of the gap the removal left and s the
-// removed node's place in it.
+// removed node's place in it, times kErrorScale.
 constexpr double kErrorExponent = 3;
+// A removal leaves a gap about twice a cell's width, between nodes whose own noise the
+// interpolant then spreads over it, so the raw amplitude overstates the full table's error:
+// on lensfun's database (makers A-M, bench/bench_lensfun.cpp) the median of actual over
+// predicted error was 0.53 without this factor, about 1 with it.
+constexpr double kErrorScale = 0.5;
 
 // Builds the whole table: choices, node data, interpolation-error estimates, provenance and
 // the encoded image (zc_table_encode, then with_interp_errors: format v2). The stored axes are the

@@ -9,7 +9,7 @@ namespace zc::table {
 const std::vector<Scheme> &all_schemes()
 {
     static const std::vector<Scheme> s = {Scheme::parabolic, Scheme::natural, Scheme::pchip,
-                                          Scheme::akima};
+                                          Scheme::akima, Scheme::damped};
     return s;
 }
 
@@ -20,6 +20,7 @@ const char *scheme_name(Scheme s)
     case Scheme::parabolic: return "parabolic";
     case Scheme::akima: return "akima";
     case Scheme::pchip: return "pchip";
+    case Scheme::damped: return "damped";
     }
     return "?";
 }
@@ -148,6 +149,28 @@ static std::vector<double> pchip_slopes(const std::vector<double> &x, const std:
     return d;
 }
 
+// Damped chord (interp.h): the chord slope blended with pchip's interior (Fritsch-Butland)
+// slope, which is 0 where the neighbouring secants differ in sign; the end secants at the ends.
+static std::vector<double> damped_slopes(const std::vector<double> &x, const std::vector<double> &y)
+{
+    const size_t n = x.size();
+    const std::vector<double> m = secants(x, y);
+    std::vector<double> d(n);
+    for (size_t i = 1; i + 1 < n; i++) {
+        const double h0 = x[i] - x[i - 1], h1 = x[i + 1] - x[i];
+        const double chord = (y[i + 1] - y[i - 1]) / (x[i + 1] - x[i - 1]);
+        double mono = 0;
+        if (m[i - 1] * m[i] > 0) {
+            const double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+            mono = (w1 + w2) / (w1 / m[i - 1] + w2 / m[i]);
+        }
+        d[i] = kDampedChord * chord + (1 - kDampedChord) * mono;
+    }
+    d[0] = m[0];
+    d[n - 1] = m[n - 2];
+    return d;
+}
+
 std::vector<double> node_slopes(Scheme scheme, const std::vector<double> &x,
                                 const std::vector<double> &y)
 {
@@ -164,6 +187,7 @@ std::vector<double> node_slopes(Scheme scheme, const std::vector<double> &x,
     case Scheme::parabolic: return parabolic_slopes(x, y);
     case Scheme::akima: return akima_slopes(x, y);
     case Scheme::pchip: return pchip_slopes(x, y);
+    case Scheme::damped: return damped_slopes(x, y);
     }
     throw std::invalid_argument("node_slopes: unknown scheme");
 }

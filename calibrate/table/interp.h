@@ -18,11 +18,21 @@ enum class Scheme {
     parabolic, // slope of the parabola through i-1, i, i+1 (one-sided at the ends)
     akima,     // Akima 1970: neighbouring slopes weighted by how much their neighbours change
     pchip,     // monotone piecewise cubic: Fritsch-Carlson with Fritsch-Butland weights
+    damped,    // damped chord: kDampedChord x the chord slope (y_i+1 - y_i-1) / (x_i+1 - x_i-1)
+               // plus the rest x pchip's interior slope (0 at a local extremum); the end
+               // cells' secants at the ends. Local, exact for straight lines.
 };
+
+// Weight of the chord (Catmull-Rom) slope in Scheme::damped; the rest goes to the monotone
+// slope, which damps the overshoot of a chord slope between unevenly spaced, noisy nodes.
+// 0.6 was the best of 0.4 .. 1.0 on lensfun's database, makers A-M only, over 1/f
+// (bench/bench_lensfun.cpp).
+constexpr double kDampedChord = 0.6;
 
 // Every scheme, simplest first: the builder's order of preference (builder.h). parabolic
 // (local, linear in the data, exact for quadratics), natural (linear, global), pchip and akima
-// (nonlinear in the data).
+// (nonlinear in the data); damped last, so that where the others tie it is not
+// preferred; over a zoom axis of focal lengths it is the builder's default (build_table).
 const std::vector<Scheme> &all_schemes();
 const char *scheme_name(Scheme s);
 // Parses a scheme name; false when it is none of them.

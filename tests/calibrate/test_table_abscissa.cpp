@@ -113,6 +113,46 @@ static void inserted_nodes_leave_lookups_unchanged(void **state)
         }
 }
 
+// A noisy distortion term that crosses zero (as lensfun's ptlens terms do) and a smooth
+// focal length in pixels over the same focal axis.
+static double noisy_term(double f)
+{
+    static const double noise[] = {0.002, -0.003, 0.001, 0.0025, -0.002, 0.0015, -0.001, 0.002};
+    size_t i = 0;
+    while (i < 7 && kFocal[i] != f)
+        i++;
+    return 0.02 - 0.9 / f + noise[i];
+}
+
+static void focal_axis_default_and_a_clearly_better_free_choice(void **state)
+{
+    (void)state;
+    std::ostringstream o;
+    o.precision(17);
+    o << "zoom,focus,a,fx\n";
+    for (double z : kFocal)
+        o << z << ",0," << noisy_term(z) << "," << 40 * z << "\n";
+    const Grid g = to_grid(parse_grid_csv(o.str(), "focal2.csv"));
+    BuildOptions opt;
+    opt.zoom_is_focal = true;
+    const BuiltTable t = build_table(g, opt);
+    // The noisy term keeps the default (value, 1/f, damped) ...
+    const ChannelChoice &a = t.channels[0].choice;
+    assert_true(a.space == Space::value && a.abscissa == Abscissa::inverse &&
+                a.zoom.scheme == Scheme::damped);
+    // ... while fx = 40 f, a straight line in f that 1/f bends, takes its free choice: every
+    // scheme over the zoom abscissa is exact for it (leave-one-out error ~ rounding).
+    const ChannelChoice &fx = t.channels[1].choice;
+    assert_true(fx.abscissa == Abscissa::zoom);
+    const TableImage img(t.image);
+    for (double z = 18; z <= 200; z += 3.1) {
+        zc_real v;
+        assert_int_equal(zc_table_eval(&img.table(), 1, zc_real(z), 0, &v), ZC_OK);
+        assert_true(std::fabs(double(v) - 40 * z) < 1e-9 * 40 * z);
+    }
+    assert_true(t.provenance.find("damped") != std::string::npos);
+}
+
 static double wavy(double f) { return 0.01 * std::sin(f / 20.0) - 0.3 / f; }
 
 static void interpolation_error_is_recorded_and_looked_up(void **state)
@@ -132,17 +172,22 @@ static void interpolation_error_is_recorded_and_looked_up(void **state)
     assert_true(t.channels[0].amplitude_zoom > 0);
     assert_int_equal(zc_table_interp_error(&img.table(), 0, 42.5, 0, &e), ZC_OK);
     assert_true(e > 0);
-    // The estimate's model at a midpoint: A h^3 (h in the abscissa), as builder.h says.
-    const double u0 = abscissa_of(t.channels[0].choice.abscissa, 35),
-                 u1 = abscissa_of(t.channels[0].choice.abscissa, 50);
-    const double mid_z = t.channels[0].choice.abscissa == Abscissa::zoom ? 42.5
-                         : t.channels[0].choice.abscissa == Abscissa::log
-                             ? std::exp(0.5 * (u0 + u1))
-                             : -1 / (0.5 * (u0 + u1));
-    assert_int_equal(zc_table_interp_error(&img.table(), 0, zc_real(mid_z), 0, &e), ZC_OK);
-    const double model = t.channels[0].amplitude_zoom * std::pow(u1 - u0, kErrorExponent);
-    // The stored nodes sample the model; bilinear between them (ratio 1.1) is within 2 %.
-    assert_true(std::fabs(double(e) - model) < 0.02 * model);
+    // The estimate's model, A h^3 4 s (1 - s) (h and s in the abscissa, as builder.h says), at
+    // the stored nodes inside the calibrated cell 35 .. 50 mm, where the table holds it exactly
+    // (to rounding); between them lib interpolates it linearly.
+    const Abscissa ab = t.channels[0].choice.abscissa;
+    const double u0 = abscissa_of(ab, 35), u1 = abscissa_of(ab, 50);
+    int inside = 0;
+    for (double z : t.zoom)
+        if (z > 35 && z < 50) {
+            const double s = (abscissa_of(ab, z) - u0) / (u1 - u0);
+            const double model =
+                t.channels[0].amplitude_zoom * std::pow(u1 - u0, kErrorExponent) * 4 * s * (1 - s);
+            assert_int_equal(zc_table_interp_error(&img.table(), 0, zc_real(z), 0, &e), ZC_OK);
+            assert_true(std::fabs(double(e) - model) < 1e-9 * model);
+            inside++;
+        }
+    assert_true(inside >= 1);
 
     // `table lookup --json` reports it next to the sigma.
     char dir[] = "/tmp/zc_table_ie_XXXXXX";
@@ -178,6 +223,7 @@ int main(void)
         cmocka_unit_test(a_term_linear_in_inverse_focal_length_is_followed),
         cmocka_unit_test(inserted_nodes_leave_lookups_unchanged),
         cmocka_unit_test(interpolation_error_is_recorded_and_looked_up),
+        cmocka_unit_test(focal_axis_default_and_a_clearly_better_free_choice),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

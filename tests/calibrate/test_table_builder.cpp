@@ -123,6 +123,22 @@ static void pchip_does_not_overshoot_a_step(void **state)
     assert_true(node_slopes(Scheme::akima, x, y2)[0] == node_slopes(Scheme::akima, x, {0, 1, 2, 3, 4, 5})[0]);
 }
 
+static void damped_blends_the_chord_with_the_monotone_slope(void **state)
+{
+    (void)state;
+    // x = 0, 1, 3, 4; y = 0, 2, 3, 1. Node 1: secants 2 and 0.5, chord 3/3 = 1; Fritsch-Butland
+    // weights w1 = 2*2 + 1 = 5, w2 = 2 + 2*1 = 4: (5 + 4) / (5/2 + 4/0.5) = 9 / 10.5. Node 2:
+    // secants 0.5 and -2 differ in sign, so the monotone part is 0; chord (1 - 2) / 3.
+    // Ends: the end cells' secants, 2 and -2.
+    const std::vector<double> d = node_slopes(Scheme::damped, {0, 1, 3, 4}, {0, 2, 3, 1});
+    const double w = kDampedChord;
+    assert_true(std::fabs(d[0] - 2) < 1e-15 && std::fabs(d[3] + 2) < 1e-15);
+    assert_true(std::fabs(d[1] - (w * 1 + (1 - w) * 9 / 10.5)) < 1e-14);
+    assert_true(std::fabs(d[2] - w * (-1.0 / 3)) < 1e-14);
+    Scheme parsed;
+    assert_true(parse_scheme("damped", &parsed) && parsed == Scheme::damped);
+}
+
 static void bilinear_grid_is_reproduced_through_lib(void **state)
 {
     (void)state;
@@ -363,6 +379,7 @@ int main(void)
         cmocka_unit_test(every_scheme_is_exact_for_straight_lines),
         cmocka_unit_test(parabolic_is_exact_for_quadratics_and_natural_matches_a_known_spline),
         cmocka_unit_test(pchip_does_not_overshoot_a_step),
+        cmocka_unit_test(damped_blends_the_chord_with_the_monotone_slope),
         cmocka_unit_test(bilinear_grid_is_reproduced_through_lib),
         cmocka_unit_test(biquadratic_grid_is_reproduced_by_the_parabolic_scheme),
         cmocka_unit_test(a_clearly_better_scheme_wins_over_the_simplest),
