@@ -1,10 +1,13 @@
 // zoomcal grid: calibrate every zoom/focus setting of a capture manifest (paper section 6.2)
 // and write GRID.csv for `zoomcal table build`.
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cli/args.h"
+#include "cli/parallel.h"
+#include "cli/progress.h"
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/principal_point_file.h"
@@ -43,34 +46,8 @@ const char *const kHelp =
     "model) and cv_rms, in OpenCV's frame (v down): `zoomcal table lookup --format opencv|ros`\n"
     "interpolates them.\n";
 
-// `-j N` and `-jN` as `--jobs N` (cli::Args knows one short option, -o).
-std::vector<char *> with_long_jobs(int argc, char **argv, std::vector<std::string> &storage)
+int run(int argc, char **argv)
 {
-    storage.reserve(size_t(argc) * 2);
-    for (int i = 0; i < argc; i++) {
-        const std::string a = argv[i];
-        if (i > 0 && a == "-j") {
-            storage.push_back("--jobs");
-        } else if (i > 0 && a.size() > 2 && a.rfind("-j", 0) == 0 && a[2] != '-') {
-            storage.push_back("--jobs");
-            storage.push_back(a.substr(2));
-        } else {
-            storage.push_back(a);
-        }
-    }
-    std::vector<char *> out;
-    for (std::string &s : storage)
-        out.push_back(&s[0]);
-    out.push_back(nullptr);
-    return out;
-}
-
-int run(int argc_in, char **argv_in)
-{
-    std::vector<std::string> storage;
-    std::vector<char *> argv_v = with_long_jobs(argc_in, argv_in, storage);
-    const int argc = int(argv_v.size()) - 1;
-    char **argv = argv_v.data();
     cli::Args args(argc, argv, {"observations", "manifest", "output", "fix", "fix-principal-point", "r0",
                                 "image-size", "critical", "principal-point", "jobs"});
     if (args.help()) {
@@ -108,12 +85,7 @@ int run(int argc_in, char **argv_in)
             throw UsageError("--critical must be > 0 (e.g. 3.29, two-sided 0.1 % per test)");
     }
 
-    if (args.has("jobs")) {
-        const long j = args.integer("jobs");
-        if (j < 1 || j > 1024)
-            throw UsageError("-j, --jobs: " + std::to_string(j) + " is not a count of 1 .. 1024 jobs");
-        opt.jobs = int(j);
-    }
+    opt.jobs = cli::jobs_option(args);
 
     const std::string obs_path = args.str("observations"), manifest_path = args.str("manifest");
     const ObservationSet set = read_observation_set(obs_path);
@@ -132,7 +104,18 @@ int run(int argc_in, char **argv_in)
                      opt.size.width, opt.size.height, obs_path.c_str(), set.image_width, set.image_height);
     }
     const auto captures = zoom::parse_manifest(read_text_file(manifest_path), manifest_path);
-    const zoom::GridResult grid = zoom::calibrate_grid(obs, obs_path, captures, manifest_path, opt);
+    zoom::GridResult grid;
+    {
+        // One step per setting; the number of settings is known once the manifest is matched,
+        // so the line starts at the first callback.
+        std::unique_ptr<cli::Progress> progress;
+        opt.progress = [&](size_t, size_t total) {
+            if (!progress)
+                progress = std::make_unique<cli::Progress>("zoomcal grid", "settings", total);
+            progress->step();
+        };
+        grid = zoom::calibrate_grid(obs, obs_path, captures, manifest_path, opt);
+    }
 
     std::printf("%-10s %-10s %6s %12s %10s %10s %10s %8s %7s\n", "zoom", "focus", "images", "fx", "sigma_fx",
                 "x0", "y0", "sigma0", "removed");

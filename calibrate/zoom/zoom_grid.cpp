@@ -2,9 +2,7 @@
 #include "adjust/robust.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cstdio>
-#include <exception>
 #include <map>
 #include <mutex>
 #include <set>
@@ -13,6 +11,7 @@
 
 #include "adjust/from_observations.h"
 #include "cli/command.h"
+#include "cli/parallel.h"
 #include "zcfw/manifest.h"
 
 namespace zc::zoom {
@@ -176,38 +175,19 @@ GridResult calibrate_grid(const std::vector<Observation> &obs, const std::string
         todo.push_back(&g);
     const size_t n = todo.size();
     std::vector<std::optional<SettingResult>> results(n);
-    std::vector<std::exception_ptr> errors(n);
-    std::atomic<size_t> next{0};
     std::mutex report;
     size_t done = 0;
-    auto work = [&] {
-        for (size_t i = next++; i < n; i = next++) {
-            try {
-                results[i] = calibrate_setting(todo[i]->first.first, todo[i]->first.second, todo[i]->second,
-                                               obs_source, options);
-            } catch (...) {
-                errors[i] = std::current_exception();
-            }
-            std::lock_guard<std::mutex> lock(report);
-            done++;
-            if (options.progress)
-                options.progress(done, n);
-        }
-    };
-    size_t jobs = options.jobs > 0 ? size_t(options.jobs) : size_t(std::max(1u, std::thread::hardware_concurrency()));
-    jobs = std::min(jobs, std::max<size_t>(n, 1));
-    if (jobs <= 1) {
-        work();
-    } else {
-        std::vector<std::thread> pool;
-        for (size_t t = 0; t < jobs; t++)
-            pool.emplace_back(work);
-        for (auto &t : pool)
-            t.join();
-    }
-    for (size_t i = 0; i < n; i++)
-        if (errors[i])
-            std::rethrow_exception(errors[i]);
+    // In parallel (cli::parallel_for): the first failing setting in zoom, focus order is the one
+    // reported, whatever the number of jobs, and results are stored by index.
+    const int jobs = options.jobs > 0 ? options.jobs : int(std::max(1u, std::thread::hardware_concurrency()));
+    cli::parallel_for(n, jobs, [&](size_t i) {
+        results[i] = calibrate_setting(todo[i]->first.first, todo[i]->first.second, todo[i]->second, obs_source,
+                                       options);
+        std::lock_guard<std::mutex> lock(report);
+        done++;
+        if (options.progress)
+            options.progress(done, n);
+    });
     for (auto &r : results)
         out.settings.push_back(std::move(*r));
     return out;
