@@ -57,7 +57,15 @@ endif
 # `make test` (and bench) run in parallel by default: with no -j given, this many jobs.
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
-OPT := -O2 -g
+# -g1: line tables (what backtraces and sanitizer reports print) without the full debug info,
+# which cost a quarter of every C++ compile. The sanitized build is compiled with -Og: ASan+UBSan
+# at -O2 took 3-4x as long to compile (33 s against 8 s for one adjustment file) for tests that
+# run only about 1.5x faster. Either may be overridden: make OPT='-O0 -g'.
+ifeq ($(SAN),1)
+OPT ?= -Og -g1
+else
+OPT ?= -O2 -g1
+endif
 WARN := -Wall -Wextra -Werror
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -76,7 +84,9 @@ PL = $(shell $(PKG_CONFIG) --libs $(1) 2>/dev/null)
 CMOCKA_CFLAGS = $(call PC,cmocka)
 CMOCKA_LIBS = $(call PL,cmocka)
 HOST_PKGS := eigen3 opencv4
-HOST_CFLAGS = $(call PC,$(HOST_PKGS))
+# Eigen and OpenCV as system headers (-isystem): their own warnings are theirs, and stay silent
+# also when they come from the precompiled header.
+HOST_CFLAGS = $(patsubst -I%,-isystem %,$(call PC,$(HOST_PKGS)))
 # The OpenCV modules zoomcal uses (Debian's libopencv-dev provides them and opencv4.pc).
 # zoomcal itself reads and writes images through libpng/libjpeg (calibrate/io/image_codec.h), not
 # OpenCV's imgcodecs, whose Debian build loads ~120 shared libraries (GDAL) at every start-up.
@@ -156,9 +166,19 @@ $(BUILD)/obj/firmware_tools/%.o: firmware_tools/%.c | $(DEPS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) $(FW_INC) $(FW_CFLAGS) -c $< -o $@
 
-$(BUILD)/obj/calibrate/%.o: calibrate/%.cpp | $(DEPS)
+# One precompiled header per build (calibrate/pch.h: Eigen, OpenCV, the standard library),
+# included first in every C++ compile of calibrate/, tests/ and bench/ (-include). GCC uses the
+# .gch when the flags match and otherwise parses the header itself, so a mismatch is only slower.
+PCH := $(BUILD)/obj/pch/zc_pch.h
+PCH_USE = -include $(PCH)
+$(PCH).gch: calibrate/pch.h calibrate/adjust/eigen.h | $(DEPS)
 	@mkdir -p $(@D)
-	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) -c $< -o $@
+	cp calibrate/pch.h $(PCH)
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) -x c++-header $(PCH) -o $@
+
+$(BUILD)/obj/calibrate/%.o: calibrate/%.cpp | $(DEPS) $(PCH).gch
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(PCH_USE) -c $< -o $@
 
 $(LIB_A): $(LIB_OBJS)
 	@mkdir -p $(@D)
@@ -194,9 +214,9 @@ $(BUILD)/obj/tests/%.o: tests/%.c | $(DEPS)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) -Ilib/src $(FW_INC) -Itests $(CMOCKA_CFLAGS) $(FW_CFLAGS) -c $< -o $@
 
-$(BUILD)/obj/tests/%.o: tests/%.cpp | $(DEPS)
+$(BUILD)/obj/tests/%.o: tests/%.cpp | $(DEPS) $(PCH).gch
 	@mkdir -p $(@D)
-	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) -Itests $(CMOCKA_CFLAGS) $(HOST_CFLAGS) -c $< -o $@
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) -Itests $(CMOCKA_CFLAGS) $(HOST_CFLAGS) $(PCH_USE) -c $< -o $@
 
 $(BUILD)/tests/lib/%: $(BUILD)/obj/tests/lib/%.o $(LIB_A)
 	@mkdir -p $(@D)
@@ -252,9 +272,9 @@ run-tests: $(TEST_RUNS) $(TEST_EXTRA)
 FORCE:
 
 # ---------------------------------------------------------------- bench
-$(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(FW_A) $(LIB_A) | $(DEPS)
+$(BUILD)/bench/%: bench/%.cpp $(CAL_A) $(FW_A) $(LIB_A) | $(DEPS) $(PCH).gch
 	@mkdir -p $(@D)
-	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) -o $@ $< $(CAL_A) $(FW_A) $(LIB_A) $(PEER_LIBS) $(HOST_LIBS) $(GSL_LIBS) -lm
+	$(CXX) $(CXXFLAGS) $(LIB_INC) $(CAL_INC) $(HOST_CFLAGS) $(GSL_CFLAGS) $(PCH_USE) -o $@ $< $(CAL_A) $(FW_A) $(LIB_A) $(PEER_LIBS) $(HOST_LIBS) $(GSL_LIBS) -lm
 
 $(BUILD)/bench/%: bench/%.c $(FW_A) $(LIB_A) | $(DEPS)
 	@mkdir -p $(@D)

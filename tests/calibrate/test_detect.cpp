@@ -66,6 +66,15 @@ static void grid_identified_from_centre_dot(void **)
 // counted. Measured 100 % (f 700) and 99.99 % (f 900) over 60 poses each in bench_detect's
 // sweep; the bound 99 % is the issue's. Faces seen beyond ~68 degrees (cells under ~7 px
 // across at this scale) are reported in bench_detect, not claimed here.
+// Under AddressSanitizer (make test's second build, about 3x slower here) 8 poses per zoom
+// setting: the sanitizers look for memory and undefined-behaviour errors, which every pose
+// exercises alike; the 50-pose measure itself is asserted by the plain build.
+#if defined(__SANITIZE_ADDRESS__)
+static const int kCubePoses = 8;
+#else
+static const int kCubePoses = 25;
+#endif
+
 static void cube_identified_from_central_point(void **)
 {
     Target cube = make_target(TargetKind::cube, TargetParams{});
@@ -83,7 +92,7 @@ static void cube_identified_from_central_point(void **)
         spec.f = f;
         spec.distance = 2.2 * f;
         spec.seed = f == 700 ? 9 : 10;
-        IdentificationStats s = run_identification(cube, spec, capture(), 25);
+        IdentificationStats s = run_identification(cube, spec, capture(), kCubePoses);
         all.images += s.images;
         all.images_failed += s.images_failed;
         all.eligible += s.eligible;
@@ -93,7 +102,7 @@ static void cube_identified_from_central_point(void **)
         if (all.first_failure.empty())
             all.first_failure = s.first_failure;
     }
-    assert_int_equal(all.images, 50);
+    assert_int_equal(all.images, 2 * kCubePoses);
     expect_clean(all, 0.99);
 }
 
