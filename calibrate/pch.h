@@ -3,7 +3,6 @@
 // included before each source with -include. Parsing them took about 3 s of every compile, the
 // larger part of most. Nothing here may depend on a macro a source defines first: sources that
 // need Eigen include it through adjust/eigen.h (EIGEN_NO_DEBUG), as this header does.
-#pragma once
 
 #include "adjust/eigen.h"
 

@@ -438,6 +438,10 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
 
 } // namespace
 
+// Largest |k1..k6| of a rational model taken (normalised coordinates; real wide-angle lenses
+// need tens at most).
+constexpr double kRationalMaxCoefficient = 1000;
+
 OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, const FixedMask &fixed, ImageSize size)
 {
     if (size.width <= 0 || size.height <= 0)
@@ -476,7 +480,24 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
         OpenCvModel r = run_calibrate(v, size, m, flags | cv::CALIB_RATIONAL_MODEL, 8);
         r.start_rms = start_rms;
         compare(problem, params, v, size, r);
-        if (distance(r) < 0.9 * distance(m)) {
+        // The rational model's numerator and denominator can nearly cancel (k1 ~ k4, k2 ~ k5, ...,
+        // coefficients of 1e3-1e6): such a fit follows the lens only where the points are, and
+        // its coefficients mean nothing between two settings of a table. It is also not taken
+        // where it follows zoomcal's fit worse at the observed points than the 5 coefficients,
+        // only better in the corners both models extrapolate to.
+        double largest = 0;
+        for (int k = 0; k < 8; k++)
+            largest = std::max(largest, std::fabs(r.distortion(k)));
+        const bool degenerate = !(largest <= kRationalMaxCoefficient);
+        const bool worse_at_points = r.vs_zoomcal_rms > 1.1 * m.vs_zoomcal_rms + 1e-4;
+        if (degenerate || worse_at_points) {
+            std::snprintf(buf, sizeof buf,
+                          "the rational model (8) was fitted and not taken: %s (%.3g px rms at the points against "
+                          "%.3g for the 5 coefficients; largest coefficient %.3g): the 5 coefficients are exported",
+                          degenerate ? "its numerator and denominator cancel" : "it follows the points worse",
+                          r.vs_zoomcal_rms, m.vs_zoomcal_rms, largest);
+            m.note = buf;
+        } else if (distance(r) < 0.9 * distance(m)) {
             std::snprintf(buf, sizeof buf,
                           "OpenCV's 5 coefficients follow zoomcal's fit to %.3g px rms at the points, %.3g px over "
                           "the image (K aligned); the rational model (8) to %.3g and %.3g px: exported",
