@@ -144,7 +144,7 @@ BENCH_BINS := $(patsubst bench/%,$(BUILD)/bench/%,$(basename $(BENCH_SRCS)))
 
 -include $(wildcard lib/*.mk firmware_tools/*.mk calibrate/*.mk tables/*.mk tests/*/*.mk bench/*.mk)
 
-.PHONY: all deps deps-build test test-variants run-tests demo bench bench-run cross cross-report fuzz fuzz-run install clean FORCE
+.PHONY: all deps deps-build test test-variants run-tests demo demo-build bench bench-run cross cross-report fuzz fuzz-run install clean FORCE
 all: $(LIB_A) $(LIB_SO) $(FW_TOOLS) $(CAL_BIN) $(ALL_EXTRA)
 
 deps:
@@ -291,8 +291,12 @@ $(BUILD)/demo/%: demo/%.c $(LIB_A) | $(DEPS)
 	$(CC) $(CFLAGS) -D_DEFAULT_SOURCE $(LIB_INC) -o $@ $< $(LIB_A) -lm
 
 DEMO_DEPS += $(BUILD)/demo/model_demo
-demo: all $(DEMO_DEPS) | $(DEPS)
+# Built with every core, as `make test` is (no -j given: JOBS jobs), then run.
+demo: | $(DEPS)
+	@j=$$(case " $(MAKEFLAGS) " in *" -j"*) ;; *) echo -j$(JOBS);; esac); \
+	  $(MAKE) $$j --no-print-directory NODEPS=1 demo-build
 	@BUILD=$(BUILD) scripts/demo.sh
+demo-build: all $(DEMO_DEPS)
 
 # ---------------------------------------------------------------- cross (Cortex-M4F)
 CROSS_FLAGS := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -DZC_REAL_FLOAT \
