@@ -77,13 +77,17 @@ void validate(TargetKind kind, const TargetParams &p)
     if (kind == TargetKind::cube) {
         require(p.line_width > 0 && p.line_width < p.spacing / 2, "cube line width must be in (0, spacing/2)");
         require(p.size >= 2 * p.spacing, "cube size must be at least two spacings");
-        require(p.size / p.spacing <= 1000, "cube: too many lines");
+        // 200 lines a face: 3 x 200^2 = 120,000 control points, far above any real cube (the
+        // paper's has 9 a face). 1000 allowed 3 million, whose generation alone took 8.6 s
+        // (found by the fuzz harness with size_mm 9403, spacing_mm 12).
+        require(p.size / p.spacing <= 200, "cube: too many lines (size / spacing must be <= 200)");
         return;
     }
     int min_rc = kind == TargetKind::grid ? 3 : 2;
     require(p.rows >= min_rc && p.cols >= min_rc,
             "rows and cols must be >= " + std::to_string(min_rc));
-    require(p.rows <= 1000 && p.cols <= 1000, "rows and cols must be <= 1000");
+    // 300 x 300 = 90,000 control points, far above any real board.
+    require(p.rows <= 300 && p.cols <= 300, "rows and cols must be <= 300");
     if (kind == TargetKind::grid) {
         require(p.line_width > 0 && p.line_width < p.spacing / 2, "grid line width must be in (0, spacing/2)");
         require(p.feature > 0 && p.feature < (p.spacing - p.line_width) / 2,

@@ -165,6 +165,10 @@ static void yaml_errors_name_file_and_field(void **)
     expect_error(std::string("kind\0grid", 9), "NUL");
     expect_error("", "empty file");
     expect_error("kind: [1, 2\n", "bad.yaml");
+    // hostile but well-formed sizes are refused before millions of points are made (the fuzz
+    // harness found a cube of size 9403 / spacing 12 taking seconds)
+    expect_error(h + "kind: cube\nspacing_mm: 12.\nline_width_mm: 2.\nsize_mm: 9403.\n", "too many lines");
+    expect_error(h + "kind: chessboard\nrows: 301\ncols: 9\nspacing_mm: 10\n", "<= 300");
 }
 
 int main(void)
