@@ -42,12 +42,12 @@ const char *const kUsage =
     "\n"
     "build: GRID.csv has the header zoom,focus,<channel>...[,sigma_<channel>...], one row per\n"
     "  calibrated setting, forming a rectilinear grid. Per channel the builder measures the\n"
-    "  leave-one-out error of each derivative scheme (natural, parabolic, akima, pchip) in the\n"
+    "  leave-one-out error of each derivative scheme (natural, parabolic, akima, pchip, damped) in the\n"
     "  value and log spaces and keeps the best; the figures go to stdout and into the table.\n"
     "    --emit-c OUT.c     also write C source (OUT.c and OUT.h) with the image as an array\n"
     "    --symbol NAME      its C name (default zc_table_<OUT stem>)\n"
     "    --space S          auto (default), value or log for every channel\n"
-    "    --method M         auto (default), natural, parabolic, akima or pchip\n"
+    "    --method M         auto (default), natural, parabolic, akima, pchip or damped\n"
     "    --zoom-axis A      motor (default: motor units) or focal (the zoom values are focal\n"
     "                       lengths, > 0, e.g. mm: each channel may then be interpolated over\n"
     "                       1/zoom or log zoom, chosen by leave-one-out, on a refined axis)\n"
@@ -113,7 +113,7 @@ int cmd_build(int argc, char **argv)
         Scheme s;
         if (!parse_scheme(method, &s))
             throw UsageError("option --method: '" + method +
-                             "' is not auto, natural, parabolic, akima or pchip");
+                             "' is not auto, natural, parabolic, akima, pchip or damped");
         opt.scheme = s;
     }
     const std::string zoom_axis = a.str("zoom-axis", "motor");
