@@ -3,16 +3,8 @@
 # messages: simulated observations calibrate (exit 0, RESULT.yaml with the statistics),
 # bad input exits 1 naming file and line, usage errors exit 2.
 set -uo pipefail
-zc=$1
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail() { echo "cli_calibrate: FAIL: $*"; exit 1; }
-expect() { # expect CODE PATTERN CMD...
-  local code=$1 pat=$2; shift 2
-  "$@" >"$d/out" 2>&1; local rc=$?
-  [ "$rc" -eq "$code" ] || { cat "$d/out"; fail "'$*' exited $rc, expected $code"; }
-  grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
-}
+name=cli_calibrate
+source "$(dirname "$0")/cli_lib.sh"
 expect 0 "wrote" "$zc" simulate --report none --images 4 --out-dir "$d/sim" --write-observations "$d/obs.csv"
 expect 0 "converged" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 -o "$d/r.yaml"
 for key in sigma0 rms correlation residuals removed_blunders camera_matrix distortion_coefficients extrinsic_parameters; do

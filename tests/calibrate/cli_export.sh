@@ -3,17 +3,8 @@
 # atomic writes (/dev/full, a 40 KB file-size limit), a result that did not converge never
 # replacing a previous one, and every export read back by the peer's own library.
 set -uo pipefail
-zc=$(realpath "$1")
-here=$(cd "$(dirname "$0")" && pwd)
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail() { echo "cli_export: FAIL: $*"; exit 1; }
-expect() { # expect CODE PATTERN CMD...
-  local code=$1 pat=$2; shift 2
-  "$@" >"$d/out" 2>&1; local rc=$?
-  [ "$rc" -eq "$code" ] || { cat "$d/out"; fail "'$*' exited $rc, expected $code"; }
-  grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
-}
+name=cli_export
+source "$(dirname "$0")/cli_lib.sh"
 
 py=/usr/bin/python3
 "$py" -c 'import cv2, yaml, mrcal' 2>/dev/null || fail "python3-opencv, python3-yaml or python3-mrcal missing (make deps)"

@@ -5,17 +5,8 @@
 # XML written and refused as documented (liblensfun's own reading is test_table_export), the
 # usage errors, and a failed export leaving a previous file byte-identical.
 set -uo pipefail
-zc=$(realpath "$1")
-here=$(cd "$(dirname "$0")" && pwd)
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fail() { echo "cli_table_export: FAIL: $*"; exit 1; }
-expect() { # expect CODE PATTERN CMD...
-  local code=$1 pat=$2; shift 2
-  "$@" >"$d/out" 2>&1; local rc=$?
-  [ "$rc" -eq "$code" ] || { cat "$d/out"; fail "'$*' exited $rc, expected $code"; }
-  grep -q -- "$pat" "$d/out" || { cat "$d/out"; fail "'$*' did not print '$pat'"; }
-}
+name=cli_table_export
+source "$(dirname "$0")/cli_lib.sh"
 py=/usr/bin/python3
 "$py" -c 'import jsonschema' 2>/dev/null || fail "python3-jsonschema missing (make deps)"
 
