@@ -1,5 +1,8 @@
 #include "io/csv.h"
 
+#include <optional>
+
+#include "cli/args.h"
 #include "cli/command.h"
 
 namespace zc::io {
@@ -162,6 +165,30 @@ std::string csv_field(std::string_view v)
     }
     out += '"';
     return out;
+}
+
+void csv_image_size(const CsvDocument &doc, const std::string &source, int *width, int *height)
+{
+    *width = *height = 0;
+    for (const CsvComment &c : doc.comments) {
+        const std::string t = cli::trim(c.text);
+        if (t.compare(0, 11, "image_size:") != 0)
+            continue;
+        const std::string value = cli::trim(t.substr(11));
+        const auto parts = cli::split(value, 'x');
+        std::optional<long> a, b;
+        if (parts.size() == 2)
+            a = cli::parse_integer(parts[0]), b = cli::parse_integer(parts[1]);
+        if (!a || !b || *a < 2 || *b < 2 || *a > 999999 || *b > 999999)
+            throw InputError(csv_position(source, c.line, 1) + ": image_size '" + value +
+                             "' is not WIDTHxHEIGHT in pixels (2 .. 999999 each)");
+        if (*width > 0 && (*width != int(*a) || *height != int(*b)))
+            throw InputError(csv_position(source, c.line, 1) + ": a second image_size (" + value +
+                             ") differs from the first (" + std::to_string(*width) + "x" + std::to_string(*height) +
+                             ")");
+        *width = int(*a);
+        *height = int(*b);
+    }
 }
 
 } // namespace zc::io

@@ -39,6 +39,11 @@ struct CsvDocument {
 // Parses `text`; `source` names it in messages. Throws InputError as above.
 CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits = input_limits());
 
+// The image size of a "# image_size: WxH" comment (OBS.csv and GRID.csv, written by detect and
+// grid), pixels; 0 x 0 when there is none. InputError "SOURCE:LINE:1: ..." for a value that is
+// not WIDTHxHEIGHT (integers 2 .. 999999), or a second such comment that differs from the first.
+void csv_image_size(const CsvDocument &doc, const std::string &source, int *width, int *height);
+
 // "SOURCE:LINE:COLUMN" for messages.
 std::string csv_position(const std::string &source, int line, int column);
 

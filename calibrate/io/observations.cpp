@@ -28,20 +28,6 @@ std::string pos(const std::string &source, const io::CsvRecord &r, size_t field)
     return io::csv_position(source, r.line, field < r.columns.size() ? r.columns[field] : 1);
 }
 
-// "WxH" of the image_size comment; false when it is not one.
-bool parse_size(const std::string &text, int *w, int *h)
-{
-    auto parts = cli::split(cli::trim(text), 'x');
-    if (parts.size() != 2)
-        return false;
-    auto a = cli::parse_integer(parts[0]), b = cli::parse_integer(parts[1]);
-    if (!a || !b || *a < 2 || *b < 2 || *a > 999999 || *b > 999999)
-        return false;
-    *w = int(*a);
-    *h = int(*b);
-    return true;
-}
-
 } // namespace
 
 ObservationSet parse_observation_set(const std::string &text, const std::string &source)
@@ -49,21 +35,7 @@ ObservationSet parse_observation_set(const std::string &text, const std::string 
     ObservationSet set;
     const io::InputLimits &lim = io::input_limits();
     io::CsvDocument doc = io::parse_csv(text, source, lim);
-    for (const io::CsvComment &c : doc.comments) {
-        const std::string t = cli::trim(c.text);
-        if (t.compare(0, 11, "image_size:") != 0)
-            continue;
-        int w = 0, h = 0;
-        if (!parse_size(t.substr(11), &w, &h))
-            throw InputError(io::csv_position(source, c.line, 1) + ": image_size '" + cli::trim(t.substr(11)) +
-                             "' is not WIDTHxHEIGHT in pixels (2 .. 999999 each)");
-        if (set.image_width > 0 && (set.image_width != w || set.image_height != h))
-            throw InputError(io::csv_position(source, c.line, 1) + ": a second image_size (" + std::to_string(w) +
-                             "x" + std::to_string(h) + ") differs from the first (" +
-                             std::to_string(set.image_width) + "x" + std::to_string(set.image_height) + ")");
-        set.image_width = w;
-        set.image_height = h;
-    }
+    io::csv_image_size(doc, source, &set.image_width, &set.image_height);
     if (doc.records.empty())
         throw InputError(source + ": " + (text.empty() ? "empty file" : "no header line") +
                          " (expected image,point,X,Y,Z,x,y[,sigma])");

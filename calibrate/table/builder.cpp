@@ -689,10 +689,38 @@ BuiltTable build_table(const Grid &grid, const BuildOptions &options)
             pooled.push_back(c);
         }
     }
+    // BuildOptions::shared_choice: the leader's choice, in value space, for every member.
+    std::vector<std::optional<ChannelChoice>> lead(grid.channels.size());
+    for (const std::vector<std::string> &group : options.shared_choice) {
+        std::optional<ChannelChoice> leader;
+        for (const std::string &name : group) {
+            const auto it = std::find(grid.channels.begin(), grid.channels.end(), name);
+            if (it == grid.channels.end())
+                continue;
+            const size_t k = size_t(it - grid.channels.begin());
+            BuildOptions o = options;
+            o.space = Space::value;
+            if (!leader) {
+                ChannelChoice c = pooled.empty() ? choose(grid, k, options) : pooled[k];
+                if (c.space != Space::value) {
+                    o.abscissa = c.abscissa != Abscissa::zoom ? std::optional<Abscissa>(c.abscissa)
+                                                              : options.abscissa;
+                    c = choose(grid, k, o);
+                }
+                leader = c;
+                lead[k] = c;
+                continue;
+            }
+            o.abscissa = leader->abscissa;
+            o.zoom_scheme = leader->zoom.scheme;
+            o.scheme = leader->focus.scheme;
+            lead[k] = choose(grid, k, o);
+        }
+    }
     for (size_t k = 0; k < grid.channels.size(); k++) {
         BuiltChannel c;
         c.name = grid.channels[k];
-        c.choice = pooled.empty() ? choose(grid, k, options) : pooled[k];
+        c.choice = lead[k] ? *lead[k] : pooled.empty() ? choose(grid, k, options) : pooled[k];
         std::vector<double> g = grid.values[k];
         if (c.choice.space == Space::log)
             std::transform(g.begin(), g.end(), g.begin(), log_of);

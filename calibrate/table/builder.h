@@ -95,6 +95,14 @@ struct BuildOptions {
     double r0 = 200;               // pixels (the paper's)
     std::string input_description; // e.g. "tables/kth-table10.csv (crc32 0x..., 63 rows)"
     std::string date;              // build date text (UTC), recorded in the provenance
+    // Groups of channels interpolated alike: the terms of one distortion model, whose values
+    // trade off against each other at every node, so that only the same weights for all of
+    // them interpolate the model they form (a term interpolated on its own scheme, or in log
+    // space, combines with the others into a distortion no node had). In each group the first
+    // channel the grid has leads: its choice is made as usual but in value space, and every
+    // other member takes that space, abscissa and both schemes (its leave-one-out errors are
+    // still its own). Names the grid does not have are ignored.
+    std::vector<std::vector<std::string>> shared_choice;
 };
 
 struct BuiltChannel {

@@ -1,5 +1,6 @@
 // `zoomcal table export --format ulens|lensfun` (export_table.h; formats in docs/ulens.md).
 #include "table/export_table.h"
+#include "table/opencv_channels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -391,15 +392,12 @@ UlensExport export_ulens(const zc_table &t, const UlensOptions &o)
 {
     check_image(t, "ulens");
     const int W = int(t.image_width), H = int(t.image_height);
-    const char *cv_names[9] = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2", "cv_p1", "cv_p2", "cv_k3"};
-    int cv_ch[9];
-    bool have_cv = true;
-    for (int k = 0; k < 9; k++)
-        have_cv = have_cv && zc_table_channel(&t, cv_names[k], &cv_ch[k]) == ZC_OK;
-    int k4;
-    // The rational model (cv_k4..cv_k6) is not Unreal's Spherical one: fitted from zoomcal's then.
-    if (zc_table_channel(&t, "cv_k4", &k4) == ZC_OK)
-        have_cv = false;
+    // OpenCV's 5-term model from the table's cv_* channels (table/opencv_channels.h) when it has
+    // them; the rational model (cv_k4..cv_k6) is not Unreal's Spherical one: fitted from
+    // zoomcal's then, as for a table without them.
+    int probe;
+    bool have_cv = zc_table_channel(&t, "cv_fx", &probe) == ZC_OK && zc_table_channel(&t, "cv_k4_px", &probe) != ZC_OK &&
+                   zc_table_channel(&t, "cv_k4", &probe) != ZC_OK;
     UlensExport out;
     out.from_channels = have_cv;
     std::ostringstream fl, ic, dt;
@@ -410,20 +408,12 @@ UlensExport export_ulens(const zc_table &t, const UlensOptions &o)
         for (size_t i = 0; i < nz; i++) {
             OpencvModel m;
             if (have_cv) {
-                double v[9];
-                for (int k = 0; k < 9; k++) {
-                    zc_real x;
-                    const int rc = zc_table_eval(&t, cv_ch[k], zc_real(zoom[i]), zc_real(focus[j]), &x);
-                    if (rc < 0)
-                        throw InputError("lookup of " + std::string(cv_names[k]) + " at " +
-                                         setting(zoom[i], focus[j]) + " failed: " + zc_status_str(rc));
-                    v[k] = double(x);
-                }
+                double v[12];
+                bool clamped = false;
+                opencv_channels_at(t, "the table", zoom[i], focus[j], v, &clamped);
                 m.fx = v[0], m.fy = v[1], m.cx = v[2], m.cy = v[3];
                 m.k1 = v[4], m.k2 = v[5], m.p1 = v[6], m.p2 = v[7], m.k3 = v[8];
                 m.from_channels = true;
-                if (!(m.fx > 0 && m.fy > 0))
-                    throw InputError("cv_fx, cv_fy at " + setting(zoom[i], focus[j]) + " not > 0");
             } else {
                 m = opencv_from_zoomcal(lookup(t, zoom[i], focus[j]), W, H);
                 if (m.max_px > o.max_residual_px) {

@@ -83,6 +83,7 @@ GridCsv parse_grid_csv(const std::string &text, const std::string &source)
     std::vector<std::string> header;
     const io::InputLimits &lim = io::input_limits();
     io::CsvDocument doc = io::parse_csv(text, source, lim); // RFC 4180, bounded (io/csv.h)
+    io::csv_image_size(doc, source, &g.image_width, &g.image_height);
     for (const io::CsvRecord &rec : doc.records) {
         const int lineno = rec.line;
         const std::vector<std::string> &fields = rec.fields;

@@ -5,7 +5,8 @@
 // One row per calibrated setting (zoom and focus in motor units), one column per channel
 // (any name of 1..15 characters [A-Za-z0-9_]; names like zc_intrinsics fields fill
 // zc_table_lookup), optionally a standard deviation column sigma_<channel> (channel units,
-// >= 0) for any channel. Blank lines and lines starting with '#' are ignored. Rows may come in
+// >= 0) for any channel. Blank lines and lines starting with '#' are ignored, except a comment
+// "# image_size: WxH" (the images' size in pixels, written by `zoomcal grid`). Rows may come in
 // any order. For a table the settings must form a rectilinear grid: every zoom value with
 // every focus value, exactly once.
 #pragma once
@@ -30,12 +31,14 @@ struct GridCsv {
     std::vector<int> value_column;      // 1-based CSV column of each channel
     std::vector<int> sigma_column;      // 1-based CSV column of sigma_<channel>, 0 when none
     std::vector<GridRow> rows;
+    int image_width = 0, image_height = 0; // px, of a "# image_size: WxH" comment; 0: none
 };
 
 // Parses GRID.csv text. Throws zc::InputError naming `source`, the line and the column (number
 // and name) for: a header that does not start with zoom,focus; a bad, duplicated or too long
 // channel name; a sigma_ column for no channel; a row with the wrong number of fields; an
-// empty, non-numeric or non-finite cell; a negative sigma; no data row.
+// empty, non-numeric or non-finite cell; a negative sigma; no data row; a malformed or
+// contradictory image_size comment.
 GridCsv parse_grid_csv(const std::string &text, const std::string &source);
 
 // A rectilinear grid: node (i, j) is zoom[i], focus[j]; per-node arrays are [i * nf + j].

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/args.h"
+#include "table/opencv_channels.h"
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
@@ -52,7 +53,8 @@ const char *const kUsage =
     "                       lengths, > 0, e.g. mm: each channel may then be interpolated over\n"
     "                       1/zoom or log zoom, chosen by leave-one-out, on a refined axis)\n"
     "    --r0 PX            radius of zero radial distortion, pixels (default 200, the paper's)\n"
-    "    --image-size WxH   image size in pixels (default unknown: 0x0)\n"
+    "    --image-size WxH   image size in pixels (default: GRID.csv's image_size, which `zoomcal grid`\n"
+    "                       records; else unknown, 0x0)\n"
     "    --quiet            do not print the leave-one-out report\n"
     "    SOURCE_DATE_EPOCH  (environment) build date to record, for reproducible tables\n"
     "lookup: every channel's value (its calibration sigma, and the builder's estimate of the\n"
@@ -61,7 +63,8 @@ const char *const kUsage =
     "  --format opencv|ros: K and D at the setting in OpenCV's model and frame (v down), as an\n"
     "  OpenCV calibration-sample YAML or a ROS camera_info YAML (--camera-name NAME), from the\n"
     "  table's cv_* channels (OpenCV's model re-adjusted per setting by `zoomcal grid\n"
-    "  --image-size`), each interpolated on its own: no conversion at run time.\n"
+    "  --image-size`; the terms stored in pixel units, k1 / fx^2 .., and interpolated alike):\n"
+    "  no conversion of zoomcal's model at run time.\n"
     "info: sizes, axes, channels and the provenance text.\n"
     "check: error per channel at held-out settings (any CSV of the GRID format, not\n"
     "  necessarily rectilinear): median and max, absolute and relative.\n";
@@ -156,7 +159,20 @@ int cmd_build(int argc, char **argv)
     }
     const std::string text = read_text_file(grid_path);
     const GridCsv csv = parse_grid_csv(text, grid_path);
-    const Grid grid = to_grid(csv);
+    // The image size: --image-size, else GRID.csv's (`zoomcal grid` records it); both given
+    // and different is refused (OpenCV's cy and the table's image depend on it).
+    if (csv.image_width > 0) {
+        if (!a.has("image-size")) {
+            opt.image_width = csv.image_width;
+            opt.image_height = csv.image_height;
+        } else if (opt.image_width != csv.image_width || opt.image_height != csv.image_height) {
+            throw InputError(grid_path + ": image_size " + std::to_string(csv.image_width) + "x" +
+                             std::to_string(csv.image_height) + " differs from --image-size " + a.str("image-size"));
+        }
+    }
+    Grid grid = to_grid(csv);
+    opencv_channels_to_pixels(grid); // table/opencv_channels.h: OpenCV's terms in pixel units
+    opt.shared_choice = {opencv_shared_group()};
     char crc[16];
     std::snprintf(crc, sizeof crc, "0x%08x", unsigned(zc_crc32(0, text.data(), text.size())));
     opt.input_description = grid_path + " (crc32 " + crc + ", " + std::to_string(csv.rows.size()) +
@@ -200,35 +216,10 @@ std::string table_arg(const cli::Args &a)
 exporting::CameraExport opencv_at(const zc_table &t, const std::string &path, double zoom, double focus,
                                   bool *clamped)
 {
-    const char *names[] = {"cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2",
-                           "cv_p1", "cv_p2", "cv_k3", "cv_k4", "cv_k5", "cv_k6"};
-    int ch[12];
-    std::string missing;
-    for (int k = 0; k < 9; k++)
-        if (zc_table_channel(&t, names[k], &ch[k]) != ZC_OK)
-            missing += std::string(missing.empty() ? "" : ", ") + names[k];
-    if (!missing.empty())
-        throw InputError(path + ": no OpenCV channels (missing " + missing +
-                         "): --format opencv|ros needs a table built from the GRID.csv of `zoomcal grid "
-                         "--image-size WxH` (which re-adjusts OpenCV's model at every setting)");
-    int n = 9;
-    for (int k = 9; k < 12; k++)
-        if (zc_table_channel(&t, names[k], &ch[k]) == ZC_OK)
-            n = k + 1;
-    if (n != 9 && n != 12)
-        throw InputError(path + ": cv_k4, cv_k5 and cv_k6 must come together (the rational model)");
+    double v[12];
+    const int n = opencv_channels_at(t, path, zoom, focus, v, clamped);
     if (!(t.image_width > 0 && t.image_height > 0))
         throw InputError(path + ": the table has no image size: OpenCV's cy cannot be placed");
-    double v[12];
-    for (int k = 0; k < n; k++) {
-        zc_real x;
-        const int rc = zc_table_eval(&t, ch[k], zc_real(zoom), zc_real(focus), &x);
-        if (rc < 0)
-            throw InputError(path + ": lookup of " + names[k] + " at zoom " + num(zoom) + ", focus " + num(focus) +
-                             " failed: " + zc_status_str(rc));
-        *clamped = *clamped || rc == ZC_WARN_CLAMPED;
-        v[k] = double(x);
-    }
     exporting::CameraExport cam;
     cam.width = int(t.image_width);
     cam.height = int(t.image_height);

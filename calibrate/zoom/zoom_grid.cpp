@@ -212,7 +212,11 @@ std::string format_grid_csv(const GridResult &grid, const GridOptions &options)
         if (!fixed)
             with_sigma.push_back(k);
     }
-    std::string s = "zoom,focus";
+    // The image size travels with the grid (as OBS.csv's does), for `table build`.
+    std::string s = options.size.width > 0 ? "# image_size: " + std::to_string(options.size.width) + "x" +
+                                                 std::to_string(options.size.height) + "\n"
+                                           : std::string();
+    s += "zoom,focus";
     for (int k : channels)
         s += std::string(",") + adjust::intrinsic_name(k);
     for (int k : with_sigma)

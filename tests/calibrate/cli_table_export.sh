@@ -81,9 +81,20 @@ expect 0 "wrote" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" 
 cmp -s "$d/g1.csv" "$d/g3.csv" || fail "grid -j 1 and -j 3 wrote different GRID.csv"
 cmp -s "$d/g1.csv" "$d/g.csv" || fail "grid -j 1 and the default -j wrote different GRID.csv"
 expect 2 "jobs" "$zc" grid --observations "$d/obs.csv" --manifest "$d/man.csv" -j 0 -o "$d/x.csv"
-head -1 "$d/g.csv" | grep -q ",cv_fx,cv_fy,cv_cx,cv_cy,cv_k1,cv_k2,cv_p1,cv_p2,cv_k3,cv_rms$" ||
+grep -v "^#" "$d/g.csv" | head -1 | grep -q ",cv_fx,cv_fy,cv_cx,cv_cy,cv_k1,cv_k2,cv_p1,cv_p2,cv_k3,cv_rms$" ||
   fail "GRID.csv has no OpenCV channels"
-expect 0 "bytes" "$zc" table build --grid "$d/g.csv" --image-size 700x700 -o "$d/g.zct"
+# The image size travels in GRID.csv (# image_size), so table build needs no --image-size; a
+# different one, or a malformed comment, is refused and leaves the previous table alone.
+grep -q '^# image_size: 700x700$' "$d/g.csv" || fail "GRID.csv does not record the image size"
+expect 0 "bytes" "$zc" table build --grid "$d/g.csv" -o "$d/g.zct"
+"$zc" table info "$d/g.zct" | grep -q "image 700 x 700 px" || fail "the table did not take GRID.csv's image size"
+cp "$d/g.zct" "$d/keep.zct"
+expect 1 "g.csv: image_size 700x700 differs from --image-size 640x480" "$zc" table build --grid "$d/g.csv" \
+  --image-size 640x480 -o "$d/g.zct"
+sed 's/^# image_size: 700x700$/# image_size: 700y700/' "$d/g.csv" >"$d/badsize.csv"
+expect 1 "badsize.csv:1:1: image_size '700y700' is not WIDTHxHEIGHT" "$zc" table build --grid "$d/badsize.csv" \
+  -o "$d/g.zct"
+cmp -s "$d/g.zct" "$d/keep.zct" || fail "a refused table build replaced the previous table"
 # A reader that stops early is not an error (pipefail: make demo's `table info | head`).
 "$zc" table info "$d/g.zct" | head -1 >/dev/null || fail "table info | head -1 exited $?"
 for zf in "0 1000" "1000 0"; do

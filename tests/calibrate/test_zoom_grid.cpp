@@ -148,9 +148,13 @@ static void grid_csv_builds_a_table_that_follows_the_lens(void **state)
     zoom::GridOptions opt = default_options();
     zoom::GridResult g = zoom::calibrate_grid(s.obs, "obs.csv", s.captures, "captures.csv", opt);
     const std::string csv = zoom::format_grid_csv(g, opt);
-    assert_true(csv.rfind("zoom,focus,fx,fy,x0,y0,a1,a2,a3,p1,p2,sigma_fx,", 0) == 0);
+    // The image size first (the options' 700 x 700), for table build; then the header.
+    assert_true(csv.rfind("# image_size: 700x700\nzoom,focus,fx,fy,x0,y0,a1,a2,a3,p1,p2,sigma_fx,", 0) == 0);
     assert_true(csv.find("p3") == std::string::npos); // fixed at zero: no channel
-    table::Grid grid = table::to_grid(table::parse_grid_csv(csv, "GRID.csv"));
+    const table::GridCsv parsed = table::parse_grid_csv(csv, "GRID.csv");
+    assert_int_equal(parsed.image_width, 700);
+    assert_int_equal(parsed.image_height, 700);
+    table::Grid grid = table::to_grid(parsed);
     table::BuildOptions bo;
     bo.image_width = 700;
     bo.image_height = 700;

@@ -97,11 +97,15 @@ def main():
                              check=True, capture_output=True, text=True).stdout
         c = json.loads(out)["channels"]
         c.setdefault("fy", c["fx"])
-        if "cv_fx" in c and "cv_k4" not in c:
-            # The table's own OpenCV re-adjustment (zoomcal grid --image-size): exported as is.
+        if "cv_fx" in c and "cv_k4_px" not in c:
+            # The table's own OpenCV re-adjustment (zoomcal grid --image-size), its terms stored in
+            # pixel units (docs/formats.md: k_i = cv_ki_px fx^(2i), p = cv_p_px fx): exported as is.
             got = [f_row["Fx"] * W, f_row["Fy"] * H, c_row["Cx"] * W, c_row["Cy"] * H] + \
                   [d_row[n] for n in ("K1", "K2", "K3", "P1", "P2")]
-            want = [c[n] for n in ("cv_fx", "cv_fy", "cv_cx", "cv_cy", "cv_k1", "cv_k2", "cv_k3", "cv_p1", "cv_p2")]
+            fx = c["cv_fx"]
+            want = [c[n] for n in ("cv_fx", "cv_fy", "cv_cx", "cv_cy")] + \
+                   [c["cv_k1_px"] * fx ** 2, c["cv_k2_px"] * fx ** 4, c["cv_k3_px"] * fx ** 6,
+                    c["cv_p1_px"] * fx, c["cv_p2_px"] * fx]
             for g, w in zip(got, want):
                 if abs(g - w) > 1e-8 * max(1.0, abs(w)):  # %.9g in the file
                     fail("at zoom %g focus %g the file has %r where the table's cv_* channel is %r" % (zoom, focus, g, w))
