@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <opencv2/core.hpp>
+#include "io/yaml_read.h"
 #include <map>
 #include <memory>
 #include <set>
@@ -87,13 +88,7 @@ Scenario make(const Settings &st, const std::string &name)
 
 void read_config(const std::string &path, Settings *st)
 {
-    cv::FileStorage fs;
-    try {
-        if (!fs.open(path, cv::FileStorage::READ))
-            throw InputError(path + ": cannot open for reading");
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": not a readable YAML file (" + e.msg + ")");
-    }
+    cv::FileStorage fs = io::open_yaml_file(path); // io/yaml_read.h
     auto real = [&](const char *key, double *out) {
         cv::FileNode n = fs[key];
         if (n.empty())

@@ -1,4 +1,5 @@
 #include "export/camera_export.h"
+#include "io/yaml_read.h"
 
 #include <cctype>
 #include <cmath>
@@ -19,16 +20,11 @@ std::string num(double v)
 
 cv::Mat read_mat(const cv::FileNode &node, const std::string &where)
 {
-    cv::Mat m;
-    try {
-        node >> m;
-    } catch (const cv::Exception &e) {
-        throw InputError(where + ": not a matrix (" + e.msg + ")");
-    }
-    if (m.empty())
+    if (node.empty() || node.isNone())
         throw InputError(where + ": missing or empty");
-    cv::Mat d;
-    m.convertTo(d, CV_64F);
+    cv::Mat d = io::read_opencv_matrix(node, where); // io/yaml_read.h: checked before OpenCV reads it
+    if (d.empty())
+        throw InputError(where + ": missing or empty");
     return d;
 }
 
@@ -59,13 +55,7 @@ void validate(const CameraExport &c)
 
 CameraExport read_result_export(const std::string &path)
 {
-    cv::FileStorage fs;
-    try {
-        if (!fs.open(path, cv::FileStorage::READ))
-            throw InputError(path + ": cannot open for reading");
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": not a readable YAML file (" + e.msg + ")");
-    }
+    cv::FileStorage fs = io::open_yaml_file(path); // io/yaml_read.h
     CameraExport c;
     c.source = path;
     try {

@@ -1,4 +1,5 @@
 #include "export/read_initial.h"
+#include "io/yaml_read.h"
 
 #include <cmath>
 #include <opencv2/calib3d.hpp>
@@ -29,12 +30,9 @@ std::vector<double> read_values(const cv::FileNode &node, const std::string &whe
         *rows = node["rows"].empty() ? 1 : int(node["rows"]);
         *cols = node["cols"].empty() ? int(v.size()) : int(node["cols"]);
     } else {
-        cv::Mat m;
-        node >> m;
-        if (m.empty())
+        const cv::Mat d = io::read_opencv_matrix(node, where); // io/yaml_read.h
+        if (d.empty())
             throw InputError(where + ": not a matrix");
-        cv::Mat d;
-        m.convertTo(d, CV_64F);
         *rows = d.rows;
         *cols = d.cols;
         for (int k = 0; k < int(d.total()); k++)
@@ -52,20 +50,7 @@ std::vector<double> read_values(const cv::FileNode &node, const std::string &whe
 
 InitialCamera read_initial_camera(const std::string &path)
 {
-    // ROS writes plain YAML without OpenCV's "%YAML" directive, which cv::FileStorage needs.
-    std::string text = read_text_file(path);
-    const size_t start = text.find_first_not_of(" \t\r\n");
-    if (start == std::string::npos)
-        throw InputError(path + ": empty file");
-    if (text.compare(start, 5, "%YAML") != 0 && text[start] != '<')
-        text = "%YAML:1.0\n" + text;
-    cv::FileStorage fs;
-    try {
-        if (!fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
-            throw InputError(path + ": not an OpenCV or ROS calibration file");
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": not an OpenCV or ROS calibration file (" + e.msg + ")");
-    }
+    cv::FileStorage fs = io::open_yaml_text(read_text_file(path), path, true); // io/yaml_read.h
     InitialCamera c;
     try {
         const cv::FileNode km = fs["camera_matrix"];

@@ -1,4 +1,5 @@
 #include "report/inputs.h"
+#include "io/yaml_read.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,16 +14,7 @@ namespace {
 
 cv::FileStorage open_yaml(const std::string &path)
 {
-    // FileStorage treats a string that does not name a file as YAML text; check the file first.
-    (void)read_text_file(path);
-    cv::FileStorage fs;
-    try {
-        if (!fs.open(path, cv::FileStorage::READ))
-            throw InputError(path + ": cannot open for reading");
-    } catch (const cv::Exception &e) {
-        throw InputError(path + ": not a readable YAML file (" + e.msg + ")");
-    }
-    return fs;
+    return io::open_yaml_file(path); // io/yaml_read.h: checked, bounded, from memory
 }
 
 struct Reader {
@@ -167,8 +159,7 @@ Result read_result(const std::string &path)
             r.parameters.push_back(rd.text(n, names_key));
         cv::FileNode cn = fs[corr_key];
         if (!cn.empty() && !cn.isNone()) {
-            cv::Mat m;
-            cn >> m;
+            cv::Mat m = io::read_opencv_matrix(cn, path + ": key '" + corr_key + "'");
             if (m.empty() || m.rows != m.cols || int(r.parameters.size()) != m.rows)
                 throw InputError(path + ": key '" + corr_key + "' must be a square matrix over '" + names_key + "' (" +
                                  std::to_string(r.parameters.size()) + " names)");
@@ -263,8 +254,7 @@ PrincipalPointResult read_principal_point(const std::string &path)
         p.source = rd.text(fs["source"], "source");
         cv::FileNode c = fs["covariance"];
         if (!c.empty() && !c.isNone()) {
-            cv::Mat m;
-            c >> m;
+            cv::Mat m = io::read_opencv_matrix(c, path + ": key 'covariance'");
             if (m.rows != 2 || m.cols != 2)
                 throw InputError(path + ": key 'covariance' must be a 2 x 2 matrix");
             m.convertTo(m, CV_64F);

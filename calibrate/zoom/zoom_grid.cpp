@@ -12,6 +12,7 @@
 #include "adjust/from_observations.h"
 #include "cli/command.h"
 #include "cli/parallel.h"
+#include "io/csv.h"
 #include "zcfw/manifest.h"
 
 namespace zc::zoom {
@@ -37,44 +38,53 @@ std::string number(double v)
 
 std::vector<Capture> parse_manifest(const std::string &text, const std::string &source)
 {
+    // Records by the host tool's one CSV reader (io/csv.h: RFC 4180, bounded), fields checked
+    // by the firmware's own rules (zcfw/manifest.h).
+    const io::CsvDocument doc = io::parse_csv(text, source);
+    if (doc.records.empty())
+        throw InputError(source + ": empty manifest (expected the header " ZCFW_MANIFEST_HEADER ")");
+    static const char *const names[ZCFW_MF_COUNT] = {"file", "zoom", "focus", "iris", "frames", "timestamp"};
+    const io::CsvRecord &head = doc.records.front();
+    bool is_header = head.fields.size() == ZCFW_MF_COUNT;
+    for (size_t k = 0; is_header && k < ZCFW_MF_COUNT; k++)
+        is_header = head.fields[k] == names[k];
+    if (!is_header)
+        throw InputError(at(source, head.line) + ": header must be " ZCFW_MANIFEST_HEADER);
     std::vector<Capture> out;
     std::set<std::string> files;
-    std::istringstream in(text);
-    std::string line;
-    int lineno = 0;
-    bool header = false;
-    while (std::getline(in, line)) {
-        lineno++;
-        if (!line.empty() && line.back() == '\r')
-            line.pop_back();
-        if (line.empty())
-            continue;
-        if (!header) {
-            if (!zcfw_manifest_is_header(line.data(), line.size()))
-                throw InputError(at(source, lineno) + ": header must be " ZCFW_MANIFEST_HEADER);
-            header = true;
-            continue;
+    for (size_t r = 1; r < doc.records.size(); r++) {
+        const io::CsvRecord &rec = doc.records[r];
+        const auto column = [&](int field) {
+            return io::csv_position(source, rec.line,
+                                    field >= 0 && size_t(field) < rec.columns.size() ? rec.columns[size_t(field)] : 1);
+        };
+        if (rec.fields.size() != ZCFW_MF_COUNT)
+            throw InputError(column(-1) + ": " + std::to_string(rec.fields.size()) +
+                             " fields, expected 6 (" ZCFW_MANIFEST_HEADER ")");
+        const char *f[ZCFW_MF_COUNT];
+        size_t len[ZCFW_MF_COUNT];
+        for (size_t k = 0; k < ZCFW_MF_COUNT; k++) {
+            f[k] = rec.fields[k].data();
+            len[k] = rec.fields[k].size();
         }
         zcfw_manifest_row row;
         zcfw_manifest_error err = {-1, "unknown"};
-        if (zcfw_manifest_parse(line.data(), line.size(), &row, &err) != ZCFW_OK)
-            throw InputError(at(source, lineno) + ": field '" + zcfw_manifest_field_name(err.field) +
-                             "': " + err.what);
+        if (zcfw_manifest_parse_fields(f, len, ZCFW_MF_COUNT, &row, &err) != ZCFW_OK)
+            throw InputError(column(err.field) + ": field '" + zcfw_manifest_field_name(err.field) + "': " + err.what);
         if (!row.has_pos[0] || !row.has_pos[1])
-            throw InputError(at(source, lineno) + ": field '" + (row.has_pos[0] ? "focus" : "zoom") +
+            throw InputError(column(row.has_pos[0] ? ZCFW_MF_FOCUS : ZCFW_MF_ZOOM) + ": field '" +
+                             (row.has_pos[0] ? "focus" : "zoom") +
                              "': empty, but calibration over zoom and focus needs both positions");
         Capture c;
         c.file = row.file;
         c.zoom = row.pos[0];
         c.focus = row.pos[1];
         c.frames = int(row.frames);
-        c.line = lineno;
+        c.line = rec.line;
         if (!files.insert(c.file).second)
-            throw InputError(at(source, lineno) + ": field 'file': '" + c.file + "' is listed twice");
+            throw InputError(column(ZCFW_MF_FILE) + ": field 'file': '" + c.file + "' is listed twice");
         out.push_back(c);
     }
-    if (!header)
-        throw InputError(source + ": empty manifest (expected the header " ZCFW_MANIFEST_HEADER ")");
     return out;
 }
 

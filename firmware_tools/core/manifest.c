@@ -85,23 +85,25 @@ static const char *timestamp_fault(zcfw_field f, int64_t *sec, uint32_t *usec)
     return 0;
 }
 
-int zcfw_manifest_parse(const char *line, size_t len, zcfw_manifest_row *row,
-                        zcfw_manifest_error *err)
+int zcfw_manifest_parse_fields(const char *const field[], const size_t len[], size_t n,
+                               zcfw_manifest_row *row, zcfw_manifest_error *err)
 {
-    zcfw_field f[ZCFW_CSV_MAX_FIELDS];
-    size_t n, i;
+    zcfw_field f[ZCFW_MF_COUNT];
+    size_t i;
     int64_t frames;
-    int rc;
     const char *fault;
     zcfw_manifest_row r;
-    if (line == 0 || row == 0)
+    if (field == 0 || len == 0 || row == 0)
         return ZCFW_ERR_INVAL;
-    rc = zcfw_csv_split(line, len, f, ZCFW_CSV_MAX_FIELDS, &n);
-    if (rc == ZCFW_ERR_SYNTAX)
-        return set_error(err, -1, "quotes are not allowed");
-    if (rc != ZCFW_OK || n != ZCFW_MF_COUNT)
+    if (n != ZCFW_MF_COUNT)
         return set_error(err, -1, "expected 6 comma-separated fields "
                                   "(file,zoom,focus,iris,frames,timestamp)");
+    for (i = 0; i < n; i++) {
+        if (field[i] == 0 && len[i] != 0)
+            return ZCFW_ERR_INVAL;
+        f[i].s = field[i];
+        f[i].len = len[i];
+    }
     if ((fault = file_name_fault(f[0].s, f[0].len)) != 0)
         return set_error(err, ZCFW_MF_FILE, fault);
     for (i = 0; i < f[0].len; i++)
@@ -125,6 +127,29 @@ int zcfw_manifest_parse(const char *line, size_t len, zcfw_manifest_row *row,
         return set_error(err, ZCFW_MF_TIMESTAMP, fault);
     *row = r;
     return ZCFW_OK;
+}
+
+int zcfw_manifest_parse(const char *line, size_t len, zcfw_manifest_row *row,
+                        zcfw_manifest_error *err)
+{
+    zcfw_field f[ZCFW_CSV_MAX_FIELDS];
+    const char *s[ZCFW_MF_COUNT];
+    size_t l[ZCFW_MF_COUNT];
+    size_t n, i;
+    int rc;
+    if (line == 0 || row == 0)
+        return ZCFW_ERR_INVAL;
+    rc = zcfw_csv_split(line, len, f, ZCFW_CSV_MAX_FIELDS, &n);
+    if (rc == ZCFW_ERR_SYNTAX)
+        return set_error(err, -1, "quotes are not allowed");
+    if (rc != ZCFW_OK || n != ZCFW_MF_COUNT)
+        return set_error(err, -1, "expected 6 comma-separated fields "
+                                  "(file,zoom,focus,iris,frames,timestamp)");
+    for (i = 0; i < n; i++) {
+        s[i] = f[i].s;
+        l[i] = f[i].len;
+    }
+    return zcfw_manifest_parse_fields(s, l, n, row, err);
 }
 
 /* Append src (NUL-terminated) at out + *n. The caller guarantees the room. */

@@ -64,6 +64,15 @@ int zcfw_manifest_parse(const char *line, size_t len, zcfw_manifest_row *row,
                         zcfw_manifest_error *err);
 
 /*
+ * The same for a row already split into n fields (field[i] of len[i] bytes, no NUL needed;
+ * e.g. by an RFC 4180 reader that has removed quotes): the checks of zcfw_manifest_parse on
+ * each field. ZCFW_ERR_SYNTAX with *err when n is not 6 or a field is wrong; ZCFW_ERR_INVAL
+ * for NULL arrays.
+ */
+int zcfw_manifest_parse_fields(const char *const field[], const size_t len[], size_t n,
+                               zcfw_manifest_row *row, zcfw_manifest_error *err);
+
+/*
  * Format a row, newline included and NUL-terminated, into out[cap]; *len excludes the NUL.
  * ZCFW_ERR_INVAL (with *err) for a row that would not parse back (bad name, |pos| >= 1e9,
  * frames out of range, ...), ZCFW_ERR_NOSPACE if cap < ZCFW_MANIFEST_LINE_MAX.

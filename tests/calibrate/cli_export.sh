@@ -85,6 +85,18 @@ for k in ("fx", "fy", "x0", "y0"):
     assert abs(va - vb) <= 1e-3 * s, (k, va, vb, s)
 PY
 done
+# YAML that OpenCV's reader loops on or throws std::length_error for (found by fuzzing, in the
+# fuzz corpus): refused with the line, by io/yaml_read.h, before OpenCV sees it.
+fz="$here/../fuzz/corpus/fuzz_calib_yaml"
+expect 1 "root_sequence_loop.yaml:2: the first entry is indented" "$zc" calibrate --observations "$d/obs.csv" \
+  --initial "$fz/root_sequence_loop.yaml" -o "$d/yaml_refused.yaml"
+expect 1 "opencv_parser_loop.yaml:4: the first entry is indented" "$zc" export "$fz/opencv_parser_loop.yaml" \
+  --format opencv -o "$d/yaml_refused.yaml"
+expect 1 "longer than OpenCV's reader takes" "$zc" calibrate --observations "$d/obs.csv" \
+  --initial "$fz/length_error_key.yaml" -o "$d/yaml_refused.yaml"
+printf 'a: 1\n- 2\n' >"$d/seq.yaml"
+expect 1 "seq.yaml:2: '-' at column 0: expected a key" "$zc" report --result "$d/seq.yaml" -o "$d/yaml_refused.html"
+{ [ -e "$d/yaml_refused.yaml" ] || [ -e "$d/yaml_refused.html" ]; } && fail "a refused input wrote an output"
 expect 1 "differs from --image-size" "$zc" calibrate --observations "$d/obs.csv" --initial "$d/sim.opencv.yaml" --image-size 640x480 \
   -o "$d/x.yaml"
 # Usage and input errors.

@@ -230,11 +230,24 @@ static void bad_manifests_and_unknown_images_are_named(void **state)
     (void)state;
     const std::string h = "file,zoom,focus,iris,frames,timestamp\n";
     expect_input_error([&] { zoom::parse_manifest("file,zoom\n", "m.csv"); }, "m.csv:1: header");
-    expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,10,,,1,1.0\n", "m.csv"); }, "m.csv:2: field 'focus'");
-    expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,x,1,,1,1.0\n", "m.csv"); }, "m.csv:2: field 'zoom'");
+    expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,10,,,1,1.0\n", "m.csv"); }, "m.csv:2:10: field 'focus'");
+    expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,x,1,,1,1.0\n", "m.csv"); }, "m.csv:2:7: field 'zoom'");
     expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,1,1,,1,1.0\na.pgm,2,1,,1,2.0\n", "m.csv"); },
-                       "m.csv:3: field 'file'");
+                       "m.csv:3:1: field 'file'");
     expect_input_error([&] { zoom::parse_manifest("", "m.csv"); }, "m.csv: empty manifest");
+    // The host tool's one CSV reader (io/csv.h): quotes, a byte-order mark, CRLF and comments
+    // are read as RFC 4180 has them; the field rules stay the firmware's (no comma in a name).
+    expect_input_error([&] { zoom::parse_manifest(h + "a.pgm,1,1,,1,1.0,7\n", "m.csv"); },
+                       "m.csv:2:1: 7 fields, expected 6");
+    expect_input_error([&] { zoom::parse_manifest(h + "\"a,b.pgm\",1,1,,1,1.0\n", "m.csv"); }, "m.csv:2:1: field 'file'");
+    expect_input_error([&] { zoom::parse_manifest(h + "\"a.pgm,1,1,,1,1.0\n", "m.csv"); }, "m.csv:2:1");
+    {
+        auto q = zoom::parse_manifest("\xEF\xBB\xBF" + h.substr(0, h.size() - 1) + "\r\n# a comment\r\n\"a.pgm\",1,\"2.5\",,1,1.0\r\n",
+                                      "m.csv");
+        assert_int_equal(q.size(), 1);
+        assert_string_equal(q[0].file.c_str(), "a.pgm");
+        assert_true(q[0].focus == 2.5 && q[0].line == 3);
+    }
     auto caps = zoom::parse_manifest(h + "a.pgm,1,1,,1,1.0\n", "m.csv");
     Observation o;
     o.image = "b.pgm";
