@@ -1,4 +1,5 @@
 #include "report/figures.h"
+#include "table/opencv_channels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -1038,8 +1039,13 @@ std::vector<FigureSpec> zoom_figures(const ZoomInputs &in, std::vector<std::stri
             }
         }
         if (in.table) {
-            if (g.nz() * g.nf() >= 2)
-                out.push_back(table_surfaces(g, *in.table));
+            if (g.nz() * g.nf() >= 2) {
+                // The table holds OpenCV's terms in pixel units (table/opencv_channels.h): the
+                // grid's nodes are compared in the same units, under the table's names.
+                table::Grid gp = g;
+                table::opencv_channels_to_pixels(gp);
+                out.push_back(table_surfaces(gp, *in.table));
+            }
         } else
             notes->push_back("no table (--table LENS.zct): no table surfaces.");
     } else
