@@ -59,7 +59,9 @@ const char *const kUsage =
     "    SOURCE_DATE_EPOCH  (environment) build date to record, for reproducible tables\n"
     "lookup: every channel's value (its calibration sigma, and the builder's estimate of the\n"
     "  interpolation error, both in the channel's units) at a setting; outside the grid the setting is\n"
-    "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json).\n"
+    "  clamped to the edge, with a warning on stderr (and \"clamped\": true in --json). With OpenCV's\n"
+    "  channels, --json also gives \"opencv\": fx, fy, cx, cy and D (k1 k2 p1 p2 k3 [k4 k5 k6]) in\n"
+    "  OpenCV's units and frame.\n"
     "  --format opencv|ros: K and D at the setting in OpenCV's model and frame (v down), as an\n"
     "  OpenCV calibration-sample YAML or a ROS camera_info YAML (--camera-name NAME), from the\n"
     "  table's cv_* channels (OpenCV's model re-adjusted per setting by `zoomcal grid\n"
@@ -305,9 +307,24 @@ int cmd_lookup(int argc, char **argv)
         }
         any_sigma = any_sigma || has_sigma;
     }
-    if (a.flag("json"))
-        std::printf("%s}, \"sigma\": {%s}, \"interp_error\": {%s}}\n", js.str().c_str(),
-                    sig.str().c_str(), ie.str().c_str());
+    if (a.flag("json")) {
+        // OpenCV's model at the setting in OpenCV's units (the channels hold its terms in pixel
+        // units, table/opencv_channels.h), when the table has it.
+        std::string cv;
+        int probe;
+        if (zc_table_channel(&t, "cv_fx", &probe) == ZC_OK && zc_table_channel(&t, "cv_k1_px", &probe) == ZC_OK) {
+            double m[12];
+            bool cl = false;
+            const int n = opencv_channels_at(t, path, zoom, focus, m, &cl);
+            cv = ", \"opencv\": {\"fx\": " + num(m[0]) + ", \"fy\": " + num(m[1]) + ", \"cx\": " + num(m[2]) +
+                 ", \"cy\": " + num(m[3]) + ", \"D\": [";
+            for (int k = 4; k < n; k++)
+                cv += (k > 4 ? ", " : "") + num(m[k]);
+            cv += "]}";
+        }
+        std::printf("%s}, \"sigma\": {%s}, \"interp_error\": {%s}%s}\n", js.str().c_str(), sig.str().c_str(),
+                    ie.str().c_str(), cv.c_str());
+    }
     return 0;
 }
 

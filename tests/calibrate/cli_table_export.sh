@@ -106,6 +106,23 @@ for zf in "0 1000" "1000 0"; do
     >"$d/check" 2>&1 || { cat "$d/check"; fail "opencv_lookup_check"; }
   cat "$d/check"
 done
+# --json gives OpenCV's model too (converted from the pixel-unit channels): the same K and D as
+# --format opencv, between nodes as well.
+"$zc" table lookup "$d/g.zct" --zoom 500 --focus 250 --json >"$d/l.json" || fail "lookup --json"
+"$zc" table lookup "$d/g.zct" --zoom 500 --focus 250 --format opencv >"$d/l.yaml" || fail "lookup --format opencv"
+"$py" - "$d/l.json" "$d/l.yaml" <<'PY' || fail "--json's opencv differs from --format opencv"
+import json, sys
+import cv2
+import numpy as np
+j = json.load(open(sys.argv[1]))["opencv"]
+fs = cv2.FileStorage(sys.argv[2], cv2.FILE_STORAGE_READ)
+K, D = fs.getNode("camera_matrix").mat(), fs.getNode("distortion_coefficients").mat().reshape(-1)
+got = np.array([j["fx"], j["fy"], j["cx"], j["cy"]] + j["D"])
+want = np.concatenate([[K[0, 0], K[1, 1], K[0, 2], K[1, 2]], D])
+rel = np.abs(got - want) / np.maximum(np.abs(want), 1e-300)
+print("cli_table_export: --json opencv against --format opencv: max relative difference %.2g" % rel.max())
+sys.exit(0 if len(got) == len(want) and rel.max() < 1e-9 else 1)
+PY
 # The ulens of such a table carries the re-adjusted values as they are.
 expect 0 "cv_\* channels" "$zc" table export "$d/g.zct" --format ulens --sensor-width 7 -o "$d/g.ulens"
 "$py" "$here/ulens_check.py" "$here/ulens.schema.json" "$d/g.ulens" "$zc" "$d/g.zct" 200 >"$d/check" 2>&1 ||
