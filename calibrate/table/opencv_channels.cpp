@@ -108,4 +108,12 @@ int opencv_channels_at(const zc_table &t, const std::string &path, double zoom, 
     return n;
 }
 
+int opencv_term_index(const std::string &raw_name)
+{
+    for (int k = 0; k < 8; k++)
+        if (raw_name == kTerms[k].raw)
+            return 4 + k;
+    return -1;
+}
+
 } // namespace zc::table

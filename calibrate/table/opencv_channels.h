@@ -45,4 +45,8 @@ std::vector<std::string> opencv_shared_group();
 int opencv_channels_at(const zc_table &t, const std::string &path, double zoom, double focus,
                        double v[12], bool *clamped);
 
+// For a raw OpenCV term's name as GRID.csv has it (cv_k1, cv_k2, cv_p1, cv_p2, cv_k3, cv_k4,
+// cv_k5, cv_k6): its index in opencv_channels_at's v (4 .. 11); -1 for any other name.
+int opencv_term_index(const std::string &raw_name);
+
 } // namespace zc::table

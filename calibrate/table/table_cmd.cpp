@@ -394,13 +394,31 @@ int cmd_check(int argc, char **argv)
                 "median rel", "max rel");
     for (size_t k = 0; k < csv.channels.size(); k++) {
         int c = -1;
-        if (zc_table_channel(&t, csv.channels[k].c_str(), &c) != ZC_OK)
+        // OpenCV's terms as GRID.csv has them (cv_k1 ..) against the table's, converted back
+        // from its pixel units (table/opencv_channels.h).
+        const int term = opencv_term_index(csv.channels[k]);
+        int px = -1;
+        const bool via_px = zc_table_channel(&t, csv.channels[k].c_str(), &c) != ZC_OK && term >= 0 &&
+                            zc_table_channel(&t, (csv.channels[k] + "_px").c_str(), &px) == ZC_OK;
+        if (c < 0 && !via_px)
             throw InputError(grid_path + ": column " + std::to_string(csv.value_column[k]) + " (" +
                              csv.channels[k] + "): " + path + " has no such channel");
         std::vector<double> abs_err, rel_err;
         for (const GridRow &row : csv.rows) {
             zc_real v;
-            const int rc = zc_table_eval(&t, c, zc_real(row.zoom), zc_real(row.focus), &v);
+            int rc;
+            if (via_px) {
+                double m[12];
+                bool cl = false;
+                const int n = opencv_channels_at(t, path, row.zoom, row.focus, m, &cl);
+                if (term >= n)
+                    throw InputError(grid_path + ": column " + csv.channels[k] + ": " + path +
+                                     " has the 5-term OpenCV model only");
+                v = zc_real(m[term]);
+                rc = cl ? ZC_WARN_CLAMPED : ZC_OK;
+            } else {
+                rc = zc_table_eval(&t, c, zc_real(row.zoom), zc_real(row.focus), &v);
+            }
             if (rc < 0)
                 throw InputError(grid_path + ":" + std::to_string(row.line) + ": lookup failed: " +
                                  zc_status_str(rc));
