@@ -11,12 +11,14 @@
 // Error: the distortion displacement r_d - r_u at normalised radius 0.5, 0.8 and 1.0 (lensfun's
 // normalisation), the largest of the three |estimate - truth|. Printed: median and p90 of each
 // and their ratios (zoomcal / lensfun), for the makers A-M (development) and N-Z (held out
-// for verification) separately and for all; then zoomcal's own interpolation-error estimate
+// for verification) separately and for all, with a bootstrap interval over lenses of each
+// ratio; then zoomcal's own interpolation-error estimate
 // against the actual error; then the paper's Table 10 leave-one-out figures.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
@@ -136,6 +138,7 @@ Grid grid_without(const Case &cs, size_t skip)
 }
 
 struct Row {
+    size_t lens; // index of the case (lens and model): the unit the bootstrap resamples
     bool a_to_m;
     double zc, lf;          // errors
     double predicted = -1;  // zoomcal's estimate of its displacement error, -1 when none
@@ -152,6 +155,56 @@ double quantile(std::vector<double> v, double q)
     return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// The sampling spread of a ratio of quantiles: the lenses (not the focal lengths, which are
+// correlated within a lens) resampled with replacement kBootstrap times (a fixed seed, so runs
+// repeat), the ratio zoomcal / lensfun of the q-quantiles of each resample; its 5 % and 95 %
+// points. It says how far the figure could move on another set of lenses of the same kind.
+constexpr int kBootstrap = 1000;
+struct Interval {
+    double lo, hi;
+};
+
+size_t lenses_in(const std::vector<Row> &rows, int half)
+{
+    std::vector<size_t> l;
+    for (const Row &r : rows)
+        if (half < 0 || r.a_to_m == (half == 0))
+            l.push_back(r.lens);
+    std::sort(l.begin(), l.end());
+    return size_t(std::unique(l.begin(), l.end()) - l.begin());
+}
+
+Interval bootstrap_ratio(const std::vector<Row> &rows, int half, double q)
+{
+    std::map<size_t, std::vector<const Row *>> by_lens;
+    for (const Row &r : rows)
+        if (half < 0 || r.a_to_m == (half == 0))
+            by_lens[r.lens].push_back(&r);
+    std::vector<const std::vector<const Row *> *> lenses;
+    for (const auto &[k, v] : by_lens)
+        lenses.push_back(&v);
+    if (lenses.empty())
+        return {NAN, NAN};
+    uint64_t state = 0x9e3779b97f4a7c15u; // splitmix64: the same sequence on every platform
+    auto next = [&state]() {
+        uint64_t z = (state += 0x9e3779b97f4a7c15u);
+        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9u;
+        z = (z ^ (z >> 27)) * 0x94d049bb133111ebu;
+        return z ^ (z >> 31);
+    };
+    std::vector<double> ratios;
+    for (int b = 0; b < kBootstrap; b++) {
+        std::vector<double> zc, lf;
+        for (size_t i = 0; i < lenses.size(); i++)
+            for (const Row *r : *lenses[size_t(next() % lenses.size())]) {
+                zc.push_back(r->zc);
+                lf.push_back(r->lf);
+            }
+        ratios.push_back(quantile(zc, q) / quantile(lf, q));
+    }
+    return {quantile(ratios, 0.05), quantile(ratios, 0.95)};
+}
+
 void print_half(const char *label, const std::vector<Row> &rows, int half)
 {
     std::vector<double> zc, lf, ratio;
@@ -166,6 +219,7 @@ void print_half(const char *label, const std::vector<Row> &rows, int half)
         }
     const double zm = quantile(zc, 0.5), lm = quantile(lf, 0.5), z9 = quantile(zc, 0.9),
                  l9 = quantile(lf, 0.9);
+    const Interval med = bootstrap_ratio(rows, half, 0.5), p90 = bootstrap_ratio(rows, half, 0.9);
     std::printf("%-5s n %4zu | zoomcal median %.3e p90 %.3e | lensfun median %.3e p90 %.3e | "
                 "ratio median %.3fx p90 %.3fx | zoomcal better at %.1f %%",
                 label, zc.size(), zm, z9, lm, l9, zm / lm, z9 / l9,
@@ -174,7 +228,9 @@ void print_half(const char *label, const std::vector<Row> &rows, int half)
         std::printf(" | actual/predicted median %.2f (p10 %.2f, p90 %.2f, n %zu)",
                     quantile(ratio, 0.5), quantile(ratio, 0.1), quantile(ratio, 0.9),
                     ratio.size());
-    std::printf("\n");
+    std::printf("\n      ratio's 90 %% bootstrap interval over lenses (%d resamples of %zu "
+                "lenses): median %.3f .. %.3f, p90 %.3f .. %.3f\n",
+                kBootstrap, lenses_in(rows, half), med.lo, med.hi, p90.lo, p90.hi);
 }
 
 // Table 10 of the paper: each interior zoom row / focus column left out, rebuilt, read back.
@@ -286,7 +342,7 @@ int main()
                 failed++;
                 continue;
             }
-            rows.push_back({first_half(cs.maker), displacement_error(cs.m, zk, truth.k),
+            rows.push_back({size_t(&cs - cases.data()), first_half(cs.maker), displacement_error(cs.m, zk, truth.k),
                             displacement_error(cs.m, lres.Terms, truth.k), predicted});
         }
     std::printf("leave-one-out on lensfun's database: %zu lenses with >= 6 distortion "
