@@ -106,6 +106,11 @@ for zf in "0 1000" "1000 0"; do
     >"$d/check" 2>&1 || { cat "$d/check"; fail "opencv_lookup_check"; }
   cat "$d/check"
 done
+# table check reads a GRID.csv with OpenCV's raw terms against the table's pixel-unit ones: at the
+# calibrated settings themselves every error is rounding.
+expect 0 "cv_k3 " "$zc" table check "$d/g.zct" --grid "$d/g.csv"
+awk '$1 ~ /^cv_[kp][0-9]$/ { n++; if ($6 != "0.000%") bad = 1 } END { exit bad || n != 5 }' "$d/out" ||
+  fail "table check: an OpenCV term differs at a calibrated setting"
 # --json gives OpenCV's model too (converted from the pixel-unit channels): the same K and D as
 # --format opencv, between nodes as well.
 "$zc" table lookup "$d/g.zct" --zoom 500 --focus 250 --json >"$d/l.json" || fail "lookup --json"
