@@ -153,12 +153,10 @@ cv::Matx33d to_cv(const Eigen::Matrix3d &K)
 
 std::vector<double> to_vec(const Eigen::VectorXd &v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 
-// The views in OpenCV's frame: world points and observed (u, v), double and float.
+// The views in OpenCV's frame: world points and observed (u, v).
 struct CvViews {
     std::vector<std::vector<cv::Point3d>> X;
     std::vector<std::vector<cv::Point2d>> uv;
-    std::vector<std::vector<cv::Point3f>> Xf;
-    std::vector<std::vector<cv::Point2f>> uvf;
 };
 
 CvViews views_of(const Problem &problem, ImageSize size)
@@ -167,13 +165,9 @@ CvViews views_of(const Problem &problem, ImageSize size)
     for (const Image &im : problem.images) {
         v.X.emplace_back();
         v.uv.emplace_back();
-        v.Xf.emplace_back();
-        v.uvf.emplace_back();
         for (const ImagePoint &p : im.points) {
             v.X.back().emplace_back(p.X(0), p.X(1), p.X(2));
             v.uv.back().emplace_back(p.x(0), (size.height - 1) - p.x(1));
-            v.Xf.back().emplace_back(float(p.X(0)), float(p.X(1)), float(p.X(2)));
-            v.uvf.back().emplace_back(float(p.x(0)), float((size.height - 1) - p.x(1)));
         }
     }
     return v;
@@ -291,15 +285,28 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
 // cv::calibrateCamera (unweighted reprojection error, the Jacobians of cv::projectPoints), by
 // Levenberg-Marquardt with the poses eliminated per view (Schur complement), so a step costs
 // O(points) and one small solve instead of an SVD of every parameter at once.
-OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &start, int flags, int ncoef)
+//
+// NC coefficients (5 or 8), NI = 4 + NC intrinsics (fx fy cx cy, then D). Per view the rows
+// of [J_pose J_intrinsics e] (2n x (11 + NC), project_opencv's column order with the residual
+// last) are stacked and one symmetric rank-2n update gives the view's blocks V_j, W_j, its
+// share of U and both gradients; nothing of the size of all parameters is ever formed.
+// `abandon_above` > 0: the fit stops as soon as an accepted step takes a distortion
+// coefficient beyond it in magnitude (see adjust_opencv: such a rational fit is not taken).
+template <int NC>
+OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags, double abandon_above)
 {
-    (void)size;
+    constexpr int NI = 4 + NC;    // intrinsics
+    constexpr int NB = 6 + NI;    // one view's unknowns: rvec, tvec, then the intrinsics
+    using VecI = Eigen::Matrix<double, NI, 1>;
+    using MatI = Eigen::Matrix<double, NI, NI>;
+    using MatIx6 = Eigen::Matrix<double, NI, 6>;
+    using Vec6 = Eigen::Matrix<double, 6, 1>;
+    using Mat6 = Eigen::Matrix<double, 6, 6>;
     OpenCvModel m = start;
-    m.distortion = Eigen::VectorXd::Zero(ncoef);
-    for (int k = 0; k < std::min<int>(ncoef, int(start.distortion.size())); k++)
+    m.distortion = Eigen::VectorXd::Zero(NC);
+    for (int k = 0; k < std::min<int>(NC, int(start.distortion.size())); k++)
         m.distortion(k) = start.distortion(k);
-    const int ni = 4 + ncoef; // fx fy cx cy, then the coefficients
-    std::vector<bool> fixed(size_t(ni), false);
+    bool fixed[NI] = {};
     if (flags & cv::CALIB_FIX_FOCAL_LENGTH)
         fixed[0] = fixed[1] = true;
     if (flags & cv::CALIB_FIX_PRINCIPAL_POINT)
@@ -312,98 +319,109 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
         fixed[6] = fixed[7] = true;
     if (flags & cv::CALIB_FIX_K3)
         fixed[8] = true;
-    if (ncoef == 8 && (flags & cv::CALIB_FIX_K1) && (flags & cv::CALIB_FIX_K2) && (flags & cv::CALIB_FIX_K3))
-        fixed[9] = fixed[10] = fixed[11] = true;
-    for (int k = 0; k < ni; k++)
-        if (fixed[size_t(k)] && k >= 4)
+    if (NC == 8 && (flags & cv::CALIB_FIX_K1) && (flags & cv::CALIB_FIX_K2) && (flags & cv::CALIB_FIX_K3))
+        for (int k = 9; k < NI; k++)
+            fixed[k] = true;
+    for (int k = 4; k < NI; k++)
+        if (fixed[k])
             m.distortion(k - 4) = 0;
-    // The parameter vector: intrinsics, then rvec, tvec per view.
-    Eigen::VectorXd in(ni);
+    // The parameters: the intrinsics, then rvec, tvec per view.
+    VecI in;
     in << m.camera_matrix(0, 0), m.camera_matrix(1, 1), m.camera_matrix(0, 2), m.camera_matrix(1, 2), m.distortion;
-    std::vector<Eigen::Matrix<double, 6, 1>> pose(v.X.size());
-    for (size_t j = 0; j < pose.size(); j++)
+    const size_t m_views = v.X.size();
+    std::vector<Vec6> pose(m_views);
+    for (size_t j = 0; j < m_views; j++)
         pose[j] << m.rvecs[j], m.tvecs[j];
-    // Residuals and (optionally) Jacobians of one view: e = projection - observed.
-    auto view = [&](size_t j, const Eigen::VectorXd &p, const Eigen::Matrix<double, 6, 1> &ps, Eigen::VectorXd &e,
-                    Eigen::MatrixXd *Ji, Eigen::MatrixXd *Je) {
+    size_t largest = 0;
+    for (const auto &X : v.X)
+        largest = std::max(largest, X.size());
+    static_assert(sizeof(cv::Point3d) == 3 * sizeof(double), "cv::Point3d is x, y, z");
+    static_assert(sizeof(cv::Point2d) == 2 * sizeof(double), "cv::Point2d is x, y");
+    // Scratch of the largest view: projections, Jacobian rows (row-major, NB columns), and the
+    // stack [J e] (column-major, for the rank update).
+    std::vector<double> uv(2 * largest), jac(2 * largest * NB);
+    Eigen::Matrix<double, Eigen::Dynamic, NB + 1> stack(Eigen::Index(2 * largest), NB + 1);
+    // The residuals (projection - observed) of view j at (p, ps) into uv; with `jacobian`, its
+    // rows into jac as well. Returns the view's sum of squares.
+    auto view = [&](size_t j, const VecI &p, const Vec6 &ps, bool jacobian) {
         const std::vector<cv::Point3d> &X = v.X[j];
-        const long n = long(X.size());
+        const size_t n = X.size();
         const double K4[4] = {p(0), p(1), p(2), p(3)};
         const double rv[3] = {ps(0), ps(1), ps(2)}, tv[3] = {ps(3), ps(4), ps(5)};
-        static_assert(sizeof(cv::Point3d) == 3 * sizeof(double), "cv::Point3d is x, y, z");
-        e.resize(2 * n);
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J;
-        if (Ji)
-            J.resize(2 * n, 10 + ncoef);
-        project_opencv(n ? &X[0].x : nullptr, size_t(n), rv, tv, K4, p.data() + 4, ncoef, e.data(), Ji ? J.data() : nullptr);
-        for (long k = 0; k < n; k++) {
-            e(2 * k) -= v.uv[j][size_t(k)].x;
-            e(2 * k + 1) -= v.uv[j][size_t(k)].y;
-        }
-        if (Ji) {
-            // J columns: rvec (3), tvec (3), fx fy (2), cx cy (2), distortion (ncoef).
-            *Je = J.leftCols(6);
-            *Ji = J.rightCols(ni);
-            for (int c = 0; c < ni; c++)
-                if (fixed[size_t(c)])
-                    Ji->col(c).setZero();
-        }
-    };
-    auto cost_of = [&](const Eigen::VectorXd &p, const std::vector<Eigen::Matrix<double, 6, 1>> &ps) {
+        project_opencv(n ? &X[0].x : nullptr, n, rv, tv, K4, p.data() + 4, NC, uv.data(),
+                       jacobian ? jac.data() : nullptr);
+        const double *obs = n ? &v.uv[j][0].x : nullptr;
         double c = 0;
-        Eigen::VectorXd e;
-        for (size_t j = 0; j < ps.size(); j++) {
-            view(j, p, ps[j], e, nullptr, nullptr);
-            c += e.squaredNorm();
+        for (size_t k = 0; k < 2 * n; k++) {
+            uv[k] -= obs[k];
+            c += uv[k] * uv[k];
         }
+        return c;
+    };
+    auto cost_of = [&](const VecI &p, const std::vector<Vec6> &ps) {
+        double c = 0;
+        for (size_t j = 0; j < ps.size(); j++)
+            c += view(j, p, ps[j], false);
         return c;
     };
     double cost = cost_of(in, pose), lambda = 1e-3;
     std::vector<double> history; // the cost after each accepted step
-    const size_t m_views = pose.size();
+    std::vector<Mat6> V(m_views), Vinv(m_views);
+    std::vector<MatIx6> W(m_views);
+    std::vector<Vec6> be(m_views);
+    std::vector<Vec6> pose2(m_views);
     for (int it = 0; it < 200 && std::isfinite(cost); it++) {
-        Eigen::MatrixXd U = Eigen::MatrixXd::Zero(ni, ni);
-        Eigen::VectorXd bi = Eigen::VectorXd::Zero(ni);
-        std::vector<Eigen::Matrix<double, 6, 6>> V(m_views);
-        std::vector<Eigen::MatrixXd> W(m_views);
-        std::vector<Eigen::Matrix<double, 6, 1>> be(m_views);
+        MatI U = MatI::Zero();
+        VecI bi = VecI::Zero();
         for (size_t j = 0; j < m_views; j++) {
-            Eigen::VectorXd e;
-            Eigen::MatrixXd Ji, Je;
-            view(j, in, pose[j], e, &Ji, &Je);
-            U += Ji.transpose() * Ji;
-            bi -= Ji.transpose() * e;
-            V[j] = Je.transpose() * Je;
-            W[j] = Ji.transpose() * Je;
-            be[j] = -Je.transpose() * e;
+            const Eigen::Index rows = Eigen::Index(2 * v.X[j].size());
+            view(j, in, pose[j], true);
+            stack.topLeftCorner(rows, NB) =
+                Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, NB, Eigen::RowMajor>>(jac.data(), rows, NB);
+            stack.col(NB).head(rows) = Eigen::Map<const Eigen::VectorXd>(uv.data(), rows);
+            // Lower triangle of [J e]'[J e]: J'J in the top-left NB x NB, e'J in row NB.
+            Eigen::Matrix<double, NB + 1, NB + 1> L = Eigen::Matrix<double, NB + 1, NB + 1>::Zero();
+            L.template selfadjointView<Eigen::Lower>().rankUpdate(stack.topRows(rows).transpose());
+            const Eigen::Matrix<double, NB, NB> H = L.template topLeftCorner<NB, NB>().template selfadjointView<Eigen::Lower>();
+            V[j] = H.template topLeftCorner<6, 6>();
+            W[j] = H.template bottomLeftCorner<NI, 6>();
+            U += H.template bottomRightCorner<NI, NI>();
+            be[j] = -L.template block<1, 6>(NB, 0).transpose();
+            bi -= L.template block<1, NI>(NB, 6).transpose();
         }
-        for (int k = 0; k < ni; k++)
-            if (fixed[size_t(k)])
+        // A fixed parameter has a zero column: no row or column in U, W and the gradient.
+        for (int k = 0; k < NI; k++)
+            if (fixed[k]) {
+                U.row(k).setZero();
+                U.col(k).setZero();
                 U(k, k) = 1;
+                bi(k) = 0;
+                for (auto &Wj : W)
+                    Wj.row(k).setZero();
+            }
         bool accepted = false;
         for (int tries = 0; tries < 20 && !accepted; tries++) {
-            Eigen::MatrixXd S = U;
+            MatI S = U;
             S.diagonal() *= 1 + lambda;
-            Eigen::VectorXd rhs = bi;
-            std::vector<Eigen::Matrix<double, 6, 6>> Vinv(m_views);
+            VecI rhs = bi;
             for (size_t j = 0; j < m_views; j++) {
-                Eigen::Matrix<double, 6, 6> Vd = V[j];
+                Mat6 Vd = V[j];
                 Vd.diagonal() *= 1 + lambda;
                 Vd.diagonal().array() += 1e-12;
-                Vinv[j] = Vd.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
-                S -= W[j] * Vinv[j] * W[j].transpose();
-                rhs -= W[j] * Vinv[j] * be[j];
+                Vinv[j] = Vd.ldlt().solve(Mat6::Identity());
+                const MatIx6 WV = W[j] * Vinv[j];
+                S.noalias() -= WV * W[j].transpose();
+                rhs.noalias() -= WV * be[j];
             }
-            const Eigen::VectorXd di = S.ldlt().solve(rhs);
-            Eigen::VectorXd in2 = in + di;
-            std::vector<Eigen::Matrix<double, 6, 1>> pose2(m_views);
+            const VecI di = S.ldlt().solve(rhs);
+            const VecI in2 = in + di;
             for (size_t j = 0; j < m_views; j++)
                 pose2[j] = pose[j] + Vinv[j] * (be[j] - W[j].transpose() * di);
             const double c2 = di.allFinite() ? cost_of(in2, pose2) : HUGE_VAL;
             if (c2 < cost) {
                 const double gain = cost - c2;
                 in = in2;
-                pose = pose2;
+                pose.swap(pose2);
                 cost = c2;
                 lambda = std::max(lambda / 10, 1e-12);
                 accepted = true;
@@ -415,6 +433,8 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
         }
         if (!accepted)
             break; // no step reduces the cost: at the minimum to double precision
+        if (abandon_above > 0 && !(in.template tail<NC>().cwiseAbs().maxCoeff() <= abandon_above))
+            break;
         // Stalled: the rational model's numerator and denominator nearly cancel, and LM then creeps
         // along a curved valley for hundreds of steps that change the rms in its 7th digit. Ten
         // steps that together lower the cost by less than 1e-7 of it (the rms by 5e-8) end it.
@@ -423,15 +443,15 @@ OpenCvModel run_calibrate(const CvViews &v, ImageSize size, const OpenCvModel &s
             break;
     }
     m.camera_matrix << in(0), 0, in(2), 0, in(1), in(3), 0, 0, 1;
-    m.distortion = in.tail(ncoef);
+    m.distortion = in.template tail<NC>();
     for (size_t j = 0; j < m_views; j++) {
-        m.rvecs[j] = pose[j].head<3>();
-        m.tvecs[j] = pose[j].tail<3>();
+        m.rvecs[j] = pose[j].template head<3>();
+        m.tvecs[j] = pose[j].template tail<3>();
     }
     if (!m.camera_matrix.allFinite() || !m.distortion.allFinite())
         throw InputError("OpenCV export: the adjustment of OpenCV's model did not give finite values");
     m.adjusted = true;
-    m.flags = flags | (ncoef == 8 ? cv::CALIB_RATIONAL_MODEL : 0);
+    m.flags = flags | (NC == 8 ? cv::CALIB_RATIONAL_MODEL : 0);
     measure(v, m);
     return m;
 }
@@ -469,7 +489,7 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
         flags |= cv::CALIB_ZERO_TANGENT_DIST;
         start.distortion(2) = start.distortion(3) = 0;
     }
-    OpenCvModel m = run_calibrate(v, size, start, flags, 5);
+    OpenCvModel m = run_calibrate<5>(v, start, flags, 0);
     m.start_rms = start_rms;
     compare(problem, params, v, size, m);
     // How far a model is from zoomcal's fit: at the observed points, and over the whole image
@@ -477,14 +497,17 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
     auto distance = [](const OpenCvModel &c) { return std::max(c.vs_zoomcal_rms, c.image_rms); };
     char buf[400];
     if (distance(m) > OpenCvModel::kFollowPx && !no_radial) {
-        OpenCvModel r = run_calibrate(v, size, m, flags | cv::CALIB_RATIONAL_MODEL, 8);
+        OpenCvModel r = run_calibrate<8>(v, m, flags | cv::CALIB_RATIONAL_MODEL, kRationalMaxCoefficient);
         r.start_rms = start_rms;
         compare(problem, params, v, size, r);
         // The rational model's numerator and denominator can nearly cancel (k1 ~ k4, k2 ~ k5, ...,
         // coefficients of 1e3-1e6): such a fit follows the lens only where the points are, and
         // its coefficients mean nothing between two settings of a table. It is also not taken
         // where it follows zoomcal's fit worse at the observed points than the 5 coefficients,
-        // only better in the corners both models extrapolate to.
+        // only better in the corners both models extrapolate to. Once a step of the fit takes a
+        // coefficient beyond kRationalMaxCoefficient, the fit is in that valley (each accepted
+        // step lowers the cost, and the cost keeps falling along the cancellation, by 1e-4 of it
+        // over a hundred more steps that take the coefficients to 1e6): it stops there.
         double largest = 0;
         for (int k = 0; k < 8; k++)
             largest = std::max(largest, std::fabs(r.distortion(k)));

@@ -1,6 +1,8 @@
 #include "io/result_yaml.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -42,6 +44,162 @@ std::string beside_path(const std::string &path, const std::string &tag)
     }
     return stem + "." + tag + ".yaml";
 }
+
+namespace {
+
+// The residuals section is the bulk of RESULT.yaml (one flow map of ten fields per observed
+// point: 11,520 at 80 views of a 12 x 12 board) and cv::FileStorage takes ~10 us a map, longer
+// than the adjustment. So it is written here, in the same text cv::FileStorage (OpenCV 4.6)
+// writes, so a reader sees the same file: a block sequence at indent 3 ("   - "), each item a
+// flow map "{ key:value, ... }" whose elements are separated by ", " or, when the line would
+// pass column 71, by ",\n" and the flow indent (7); reals as "%.16e", or "%d." when integral;
+// strings bare when they are identifiers, else double-quoted with \-escapes.
+constexpr int kWrapMargin = 71;
+constexpr int kFlowIndent = 7;
+
+void real_text(double value, std::string &out)
+{
+    char buf[64];
+    if (!std::isfinite(value)) {
+        out += std::isnan(value) ? ".Nan" : value < 0 ? "-.Inf" : ".Inf";
+        return;
+    }
+    if (std::fabs(value) < 2147483647.0 && value == double(long(value))) {
+        const auto r = std::to_chars(buf, buf + sizeof buf, long(value));
+        out.append(buf, r.ptr);
+        out += '.';
+        return;
+    }
+    const auto r = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::scientific, 16);
+    out.append(buf, r.ptr);
+}
+
+bool plain_char(char c)
+{
+    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+}
+
+void string_text(const std::string &s, std::string &out)
+{
+    const size_t n = s.size();
+    if (n > 0 && s[0] == s[n - 1] && (s[0] == '"' || s[0] == '\'')) {
+        out += s; // already quoted: as cv::FileStorage leaves it
+        return;
+    }
+    bool quote = n == 0 || s[0] == ' ';
+    std::string body;
+    for (char c : s) {
+        if (!quote && !plain_char(c) && !std::strchr("_ -()/+;", c))
+            quote = true;
+        const bool printable = (unsigned char)c >= ' ';
+        if (!plain_char(c) && (!printable || c == '\\' || c == '\'' || c == '"')) {
+            body += '\\';
+            if (printable)
+                body += c;
+            else if (c == '\n')
+                body += 'n';
+            else if (c == '\r')
+                body += 'r';
+            else if (c == '\t')
+                body += 't';
+            else {
+                char hex[8];
+                std::snprintf(hex, sizeof hex, "x%02x", unsigned((unsigned char)c));
+                body += hex;
+            }
+        } else {
+            body += c;
+        }
+    }
+    if (!quote && n > 0 && ((s[0] >= '0' && s[0] <= '9') || s[0] == '+' || s[0] == '-' || s[0] == '.'))
+        quote = true;
+    if (quote)
+        out += '"';
+    out += body;
+    if (quote)
+        out += '"';
+}
+
+// One flow map of the sequence, as cv::FileStorage lays it out.
+struct FlowMap {
+    std::string &out;
+    size_t line_start;
+    bool empty = true;
+    explicit FlowMap(std::string &o) : out(o)
+    {
+        out += "   - {";
+        line_start = out.size() - 6;
+    }
+    void element(const char *key, const std::string &value)
+    {
+        if (!empty)
+            out += ',';
+        const size_t key_len = std::strlen(key);
+        const size_t offset = out.size() - line_start + key_len + value.size();
+        if (offset > size_t(kWrapMargin) && offset - kFlowIndent > 10) {
+            out += '\n';
+            line_start = out.size();
+            out.append(kFlowIndent, ' ');
+        } else {
+            out += ' ';
+        }
+        out.append(key, key_len);
+        out += ':';
+        out += value;
+        empty = false;
+    }
+    void end()
+    {
+        if (out.size() - line_start > size_t(kFlowIndent) && !empty)
+            out += ' ';
+        out += "}\n";
+    }
+};
+
+// "residuals:" and its sequence, one map per observed point of the cleaned problem.
+void residuals_text(const CalibrationReport &rep, std::string &out)
+{
+    const Statistics &st = rep.result.statistics;
+    out += "residuals:\n";
+    bool any = false;
+    std::string v;
+    for (size_t j = 0; j < rep.problem.images.size(); j++)
+        for (size_t k = 0; k < rep.problem.images[j].points.size(); k++) {
+            const auto &pt = rep.problem.images[j].points[k];
+            const auto &ps = st.points[j][k];
+            FlowMap map(out);
+            char buf[32];
+            auto integer = [&](long x) {
+                const auto r = std::to_chars(buf, buf + sizeof buf, x);
+                v.assign(buf, r.ptr);
+                return v;
+            };
+            // The residuals, redundancy numbers and w are written in single precision (as
+            // cv::FileStorage writes a float: its value as a double).
+            auto single = [&](double x) {
+                v.clear();
+                real_text(double(float(x)), v);
+                return v;
+            };
+            map.element("image", integer(long(j)));
+            v.clear();
+            string_text(pt.point, v);
+            map.element("point", v);
+            map.element("line", integer(pt.line));
+            map.element("vx", single(ps.residual(0)));
+            map.element("vy", single(ps.residual(1)));
+            map.element("redundancy_x", single(ps.redundancy(0)));
+            map.element("redundancy_y", single(ps.redundancy(1)));
+            map.element("w_x", single(ps.w_test(0)));
+            map.element("w_y", single(ps.w_test(1)));
+            map.end();
+            any = true;
+        }
+    if (!any)
+        out += "   []\n";
+}
+
+} // namespace
 
 void write_result_yaml(const std::string &path, const CalibrationReport &rep)
 {
@@ -120,16 +278,13 @@ std::string format_result_yaml(const CalibrationReport &rep)
            << to_deg(s(GAMMA));
         fs << "rms" << st.rms_image[j] << "points" << int(rep.problem.images[j].points.size()) << "}";
     }
-    fs << "]" << "residuals" << "[";
-    for (size_t j = 0; j < rep.problem.images.size(); j++)
-        for (size_t k = 0; k < rep.problem.images[j].points.size(); k++) {
-            const auto &pt = rep.problem.images[j].points[k];
-            const auto &ps = st.points[j][k];
-            fs << "{:" << "image" << int(j) << "point" << pt.point << "line" << pt.line << "vx" << float(ps.residual(0))
-               << "vy" << float(ps.residual(1)) << "redundancy_x" << float(ps.redundancy(0)) << "redundancy_y"
-               << float(ps.redundancy(1)) << "w_x" << float(ps.w_test(0)) << "w_y" << float(ps.w_test(1)) << "}";
-        }
-    fs << "]" << "removed_blunders" << "[";
+    fs << "]";
+    // The residuals (see residuals_text), then the rest in a second document whose header is
+    // dropped: at the top level a document's text does not depend on what came before.
+    std::string text = fs.releaseAndGetString();
+    residuals_text(rep, text);
+    fs.open(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    fs << "removed_blunders" << "[";
     for (const auto &b : rep.removed) {
         int index = -1;
         for (size_t j = 0; j < rep.problem.images.size() && index < 0; j++)
@@ -168,7 +323,12 @@ std::string format_result_yaml(const CalibrationReport &rep)
         fs << "follows" << int(cvm.follows) << "note" << cvm.note;
         fs << "}";
     }
-    return fs.releaseAndGetString();
+    const std::string rest = fs.releaseAndGetString();
+    const std::string header = "%YAML:1.0\n---\n";
+    if (rest.compare(0, header.size(), header) != 0)
+        throw std::logic_error("format_result_yaml: cv::FileStorage wrote no YAML header");
+    text.append(rest, header.size(), std::string::npos);
+    return text;
 }
 
 } // namespace zc
