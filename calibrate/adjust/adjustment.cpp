@@ -5,6 +5,8 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 
 #include "adjust/collinearity.h"
 
@@ -559,7 +561,12 @@ void validate(const Problem &problem, const Options &options)
         throw InputError(src + ": no observations");
     if (!(problem.r0 > 0) || !std::isfinite(problem.r0))
         throw InputError(src + ": r0 must be a positive number of pixels");
-    std::map<std::string, const ImagePoint *> world;
+    // The first occurrence of each point id (the problem outlives the map).
+    size_t total = 0;
+    for (const Image &im : problem.images)
+        total += im.points.size();
+    std::unordered_map<std::string_view, const ImagePoint *> world;
+    world.reserve(std::min<size_t>(total, 1 << 16));
     int points = 0;
     for (const Image &im : problem.images) {
         if (im.points.size() < 3)
@@ -596,10 +603,8 @@ void validate(const Problem &problem, const Options &options)
             if (!(pt.weight > 0) || !std::isfinite(pt.weight))
                 throw InputError(where(problem, pt) + ": point '" + pt.point +
                                  "' has a weight that is not a positive finite number (sigma must be > 0)");
-            auto it = world.find(pt.point);
-            if (it == world.end()) {
-                world[pt.point] = &pt;
-            } else if ((it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
+            const auto [it, first] = world.emplace(std::string_view(pt.point), &pt);
+            if (!first && (it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
                 std::ostringstream m;
                 m.precision(10);
                 m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = " << pt.X.transpose()
@@ -630,10 +635,10 @@ namespace {
 // the iteration would creep. So shorter steps along the same direction first: each length
 // the minimum of the parabola through f0, the slope -2 d'b at 0 and the last cost, kept
 // within [0.1, 0.5] of the last length (f1: the cost at the full step, infinite when the
-// model cannot be evaluated there). True with *step, *next and *normal set when one
-// decreases the cost.
+// model cannot be evaluated there). True with *step, *next and *cost set when one decreases
+// the cost.
 bool backtrack(const Problem &problem, const Parameters &at, double f0, double f1, const Step &full, Step *step,
-               Parameters *next, NormalSystem *normal)
+               Parameters *next, double *next_cost)
 {
     double a = 1, fa = f1;
     EvalFailure f;
@@ -643,14 +648,13 @@ bool backtrack(const Problem &problem, const Parameters &at, double f0, double f
         an = std::min(0.5 * a, std::max(0.1 * a, an));
         Step s = scaled_step(full, an);
         Parameters p = apply(at, s);
-        NormalSystem ns;
         double cost = std::numeric_limits<double>::infinity();
-        if (!evaluate(problem, p, &ns, &cost, &f))
+        if (!evaluate(problem, p, nullptr, &cost, &f))
             cost = std::numeric_limits<double>::infinity();
         if (cost < f0) {
             *step = s;
             *next = p;
-            *normal = std::move(ns);
+            *next_cost = cost;
             return true;
         }
         a = an;
@@ -671,10 +675,19 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
     for (size_t j = 0; j < problem.images.size(); j++)
         for (int k = 0; k < kExtrinsics; k++)
             redundancy -= !options.fixed.pose_fixed(j, k);
+    // Trial points are judged by their cost alone (no Jacobian: a fifth of the work); the
+    // normal equations are built at the accepted point when another step follows, or for the
+    // statistics.
     NormalSystem n = build_normal(problem, res.parameters);
+    bool n_current = true; // n is the system at res.parameters
     bool n_scaled = false; // n is scaled in place by scale_system before each step
+    double current = n.cost;
     double lambda = 0;
     for (res.iterations = 0; res.iterations < options.max_iterations;) {
+        if (!n_current) {
+            n = build_normal(problem, res.parameters);
+            n_current = true;
+        }
         std::string unobserved = scale_system(problem, options, &n);
         n_scaled = true;
         (void)checked_schur(problem, options, n, unobserved);
@@ -683,40 +696,37 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
         double trial = lambda;
         Step step;
         Parameters next;
-        NormalSystem candidate;
+        double next_cost = std::numeric_limits<double>::infinity();
         for (;;) {
             step = solve(n, schur(n, options, trial), trial);
             next = apply(res.parameters, step);
-            // The trial point's normal equations are built with its cost: a Gauss-Newton step
-            // is almost always accepted, and they are the next iteration's.
             double cost = std::numeric_limits<double>::infinity();
             EvalFailure f;
-            if (!evaluate(problem, next, &candidate, &cost, &f))
+            if (!evaluate(problem, next, nullptr, &cost, &f))
                 cost = std::numeric_limits<double>::infinity();
-            if (cost < n.cost) {
+            if (cost < current) {
                 // Along d the cost is about the parabola f0 - 2 a d'b + c a^2 through f(1):
                 // its minimum a* = d'b / c. Gauss-Newton's a = 1 is right where the linear
                 // model holds; in a curved, ill-conditioned valley (a free principal point at
                 // long focal lengths) a* departs from 1 and steps at 1 zig-zag or creep.
-                const double c = cost - n.cost + 2 * step.descent;
+                const double c = cost - current + 2 * step.descent;
                 const double a = c > 0 ? step.descent / c : 1;
                 if (std::fabs(a - 1) > 0.25 && a > 0 && a < 4) {
                     Step sa = scaled_step(step, a);
                     Parameters pa = apply(res.parameters, sa);
-                    NormalSystem na;
                     double ca = std::numeric_limits<double>::infinity();
-                    if (evaluate(problem, pa, &na, &ca, &f) && ca < cost) {
+                    if (evaluate(problem, pa, nullptr, &ca, &f) && ca < cost) {
                         step = sa;
                         next = pa;
-                        candidate = std::move(na);
                         cost = ca;
                     }
                 }
+                next_cost = cost;
                 accepted = true;
                 lambda = trial < 1e-7 ? 0 : trial / 10;
                 break;
             }
-            if (trial == 0 && backtrack(problem, res.parameters, n.cost, cost, step, &step, &next, &candidate)) {
+            if (trial == 0 && backtrack(problem, res.parameters, current, cost, step, &step, &next, &next_cost)) {
                 accepted = true;
                 break;
             }
@@ -730,22 +740,22 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
             break;
         }
         res.parameters = next;
-        n = std::move(candidate);
-        n_scaled = false;
+        current = next_cost;
+        n_current = false;
         // Converged when the step is negligible in the scaled system, or when it moves every
         // parameter by less than sigma_tolerance of its standard deviation: d'N d bounds
         // (e'd)^2 / (e'N^-1 e) for every direction e, so |delta_i| <= sqrt(d'N d / sigma0^2)
         // sigma_i, however large sigma_i is (a free principal point at the tele end).
-        const double sigma0_sq = n.cost / redundancy;
+        const double sigma0_sq = current / redundancy;
         if (step.max_scaled < options.step_tolerance ||
             step.mahalanobis2 <= options.sigma_tolerance * options.sigma_tolerance * sigma0_sq) {
             res.converged = true;
             break;
         }
     }
-    res.cost = n.cost;
+    res.cost = current;
     if (options.statistics)
-        compute_statistics(problem, options, n_scaled ? nullptr : &n, &res);
+        compute_statistics(problem, options, n_current && !n_scaled ? &n : nullptr, &res);
     return res;
 }
 
