@@ -6,9 +6,11 @@
 #include <map>
 #include <sstream>
 #include <string_view>
+#include <thread>
 #include <unordered_map>
 
 #include "adjust/collinearity.h"
+#include "cli/parallel.h"
 
 namespace zc::adjust {
 
@@ -62,46 +64,59 @@ struct EvalFailure {
 // points and their residuals, sqrt(w) [A_i A_e v] (2n x 17), are stacked and the image's
 // 16 x 16 block of A'WA and its gradient A'Wv come out of one symmetric rank-2n update of
 // the 17 x 17 product (one cache-friendly kernel instead of 10 x 10, 10 x 6 and 6 x 6 outer
-// products per point). The stack is allocated once per evaluation at the size of the
-// largest image.
+// products per point).
+//
+// Large problems spread the images over the cores (cli::parallel_for). Each image's block and
+// each point's weighted square come out of the same arithmetic on any thread, and they are
+// summed afterwards in the serial order (the cost point by point, U image by image), so the
+// result is bit-identical to a serial evaluation; the failure reported is the first in order.
+constexpr size_t kParallelPoints = 2000; // below, one thread (the threads' start-up dominates)
+
+int evaluation_jobs(size_t points)
+{
+    if (points < kParallelPoints)
+        return 1;
+    const unsigned n = std::thread::hardware_concurrency();
+    return n < 2 ? 1 : int(std::min(n, 8u));
+}
+
 bool evaluate(const Problem &problem, const Parameters &params,
               NormalSystem *normal, double *cost, EvalFailure *failure)
 {
     constexpr int kBlock = kIntrinsics + kExtrinsics;
     using Stack = Eigen::Matrix<double, Eigen::Dynamic, kBlock + 1>;
+    using Lower = Eigen::Matrix<double, kBlock + 1, kBlock + 1>;
     const size_t m = problem.images.size();
     const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
-    Stack J;
-    if (normal) {
-        size_t largest = 0;
-        for (const Image &im : problem.images)
-            largest = std::max(largest, im.points.size());
-        J.resize(Eigen::Index(2 * largest), kBlock + 1);
-        normal->U.setZero();
-        normal->bi.setZero();
-        normal->V.resize(m);
-        normal->W.resize(m);
-        normal->be.resize(m);
-    }
-    double total = 0;
-    Eigen::Vector2d v;
-    Jacobian2x10 Ji;
-    Jacobian2x6 Je;
-    for (size_t j = 0; j < m; j++) {
+    std::vector<size_t> first(m + 1, 0); // the images' first point in `square`
+    for (size_t j = 0; j < m; j++)
+        first[j + 1] = first[j] + problem.images[j].points.size();
+    std::vector<double> square(first[m]); // weight (v^2 + w^2) of each point
+    std::vector<Lower> L(normal ? m : 0);
+    std::vector<EvalFailure> failed(m); // status ZC_OK: the image evaluated
+    auto image = [&](size_t j) {
         PoseFrame frame;
         int st = make_pose_frame(params.poses[j], &frame);
         if (st != ZC_OK) {
-            *failure = {nullptr, j, st};
-            return false;
+            failed[j] = {nullptr, j, st};
+            return;
         }
+        const auto &points = problem.images[j].points;
+        Stack J;
+        if (normal)
+            J.resize(Eigen::Index(2 * points.size()), kBlock + 1);
+        Eigen::Vector2d v;
+        Jacobian2x10 Ji;
+        Jacobian2x6 Je;
         Eigen::Index row = 0;
-        for (const ImagePoint &pt : problem.images[j].points) {
+        for (size_t k = 0; k < points.size(); k++) {
+            const ImagePoint &pt = points[k];
             st = collinearity(in, frame, pt.X, pt.x, &v, normal ? &Ji : nullptr, normal ? &Je : nullptr);
             if (st != ZC_OK) {
-                *failure = {&pt, j, st};
-                return false;
+                failed[j] = {&pt, j, st};
+                return;
             }
-            total += pt.weight * v.squaredNorm();
+            square[first[j] + k] = pt.weight * v.squaredNorm();
             if (normal) {
                 const double sw = std::sqrt(pt.weight);
                 J.block<2, kIntrinsics>(row, 0) = sw * Ji;
@@ -112,15 +127,33 @@ bool evaluate(const Problem &problem, const Parameters &params,
         }
         if (normal) {
             // Lower triangle of [A v]' W [A v]: A'WA in the top-left 16 x 16, v'WA in row 16.
-            Eigen::Matrix<double, kBlock + 1, kBlock + 1> L = Eigen::Matrix<double, kBlock + 1, kBlock + 1>::Zero();
-            L.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+            L[j].setZero();
+            L[j].selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+        }
+    };
+    cli::parallel_for(m, evaluation_jobs(first[m]), image);
+    for (size_t j = 0; j < m; j++)
+        if (failed[j].status != ZC_OK) {
+            *failure = failed[j];
+            return false;
+        }
+    double total = 0;
+    for (double q : square)
+        total += q;
+    if (normal) {
+        normal->U.setZero();
+        normal->bi.setZero();
+        normal->V.resize(m);
+        normal->W.resize(m);
+        normal->be.resize(m);
+        for (size_t j = 0; j < m; j++) {
             const Eigen::Matrix<double, kBlock, kBlock> H =
-                L.topLeftCorner<kBlock, kBlock>().selfadjointView<Eigen::Lower>();
+                L[j].topLeftCorner<kBlock, kBlock>().selfadjointView<Eigen::Lower>();
             normal->U += H.topLeftCorner<kIntrinsics, kIntrinsics>();
             normal->W[j] = H.topRightCorner<kIntrinsics, kExtrinsics>();
             normal->V[j] = H.bottomRightCorner<kExtrinsics, kExtrinsics>();
-            normal->bi -= L.block<1, kIntrinsics>(kBlock, 0).transpose();
-            normal->be[j] = -L.block<1, kExtrinsics>(kBlock, kIntrinsics).transpose();
+            normal->bi -= L[j].block<1, kIntrinsics>(kBlock, 0).transpose();
+            normal->be[j] = -L[j].block<1, kExtrinsics>(kBlock, kIntrinsics).transpose();
         }
     }
     if (!std::isfinite(total)) {
