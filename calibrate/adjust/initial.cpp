@@ -1,18 +1,30 @@
 #include "adjust/initial.h"
 #include "adjust/collinearity.h"
 #include "cli/args.h"
+#include "cli/parallel.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
+#include <thread>
 
 namespace zc::adjust {
 
 namespace {
 
 std::string src(const Problem &p) { return p.source.empty() ? std::string("observations") : p.source; }
+
+// Threads for the per-image closed forms: every core for a large problem.
+int initial_jobs(const Problem &problem)
+{
+    size_t points = 0;
+    for (const auto &im : problem.images)
+        points += im.points.size();
+    const unsigned n = std::thread::hardware_concurrency();
+    return points < 2000 || n < 2 ? 1 : int(std::min(n, 8u));
+}
 
 // Unique world points (by id) as rows.
 Eigen::MatrixXd world_points(const Problem &problem)
@@ -175,7 +187,8 @@ Parameters initial_values(const Problem &problem, ImageSize size)
         PlaneFit plane = fit_plane(pts);
         std::vector<std::vector<cv::Point3f>> obj(m);
         std::vector<std::vector<cv::Point2f>> img(m);
-        for (size_t j = 0; j < m; j++) {
+        // Per image, on every core (results stored by index: the same as one thread's).
+        cli::parallel_for(m, initial_jobs(problem), [&](size_t j) {
             std::vector<cv::Point2f> plane2, pix;
             for (const auto &pt : problem.images[j].points) {
                 Eigen::Vector3d q = plane.basis * (pt.X - plane.centroid);
@@ -191,7 +204,7 @@ Parameters initial_values(const Problem &problem, ImageSize size)
                     obj[j].emplace_back(plane2[i].x, plane2[i].y, 0.f);
                     img[j].push_back(pix[i]);
                 }
-        }
+        });
         cv::Mat K;
         try {
             K = cv::initCameraMatrix2D(obj, img, cv::Size(size.width, size.height), 1.0);
@@ -243,7 +256,9 @@ Parameters initial_values(const Problem &problem, ImageSize size)
     p.intrinsics(FX) = fx;
     p.intrinsics(FY) = fy;
     cv::Matx33d K(fx, 0, cx, 0, fy, cy, 0, 0, 1);
-    for (size_t j = 0; j < m; j++) {
+    p.poses.assign(m, Pose::Zero());
+    // Per image, on every core; a failure is reported for the first failing image.
+    cli::parallel_for(m, initial_jobs(problem), [&](size_t j) {
         const Image &im = problem.images[j];
         std::vector<cv::Point3d> X;
         std::vector<cv::Point2d> u;
@@ -273,10 +288,8 @@ Parameters initial_values(const Problem &problem, ImageSize size)
         zc_real a, b, g;
         if (zc_rotation_angles(r, &a, &b, &g) != ZC_OK)
             throw InputError(src(problem) + ": image '" + im.name + "': initial rotation not finite");
-        Pose pose;
-        pose << T(0), T(1), T(2), a, b, g;
-        p.poses.push_back(pose);
-    }
+        p.poses[j] << T(0), T(1), T(2), a, b, g;
+    });
     return robust_first_pass(problem, p, inlier);
 }
 

@@ -2,9 +2,11 @@
 
 #include <cfloat>
 #include <cmath>
+#include <thread>
 #include <opencv2/calib3d.hpp>
 
 #include "adjust/collinearity.h"
+#include "cli/parallel.h"
 
 namespace zc::adjust {
 
@@ -332,24 +334,20 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
     std::vector<Vec6> pose(m_views);
     for (size_t j = 0; j < m_views; j++)
         pose[j] << m.rvecs[j], m.tvecs[j];
-    size_t largest = 0;
+    size_t points = 0;
     for (const auto &X : v.X)
-        largest = std::max(largest, X.size());
+        points += X.size();
+    const int jobs = points < 2000 ? 1 : std::max(1, int(std::min(std::thread::hardware_concurrency(), 8u)));
     static_assert(sizeof(cv::Point3d) == 3 * sizeof(double), "cv::Point3d is x, y, z");
     static_assert(sizeof(cv::Point2d) == 2 * sizeof(double), "cv::Point2d is x, y");
-    // Scratch of the largest view: projections, Jacobian rows (row-major, NB columns), and the
-    // stack [J e] (column-major, for the rank update).
-    std::vector<double> uv(2 * largest), jac(2 * largest * NB);
-    Eigen::Matrix<double, Eigen::Dynamic, NB + 1> stack(Eigen::Index(2 * largest), NB + 1);
-    // The residuals (projection - observed) of view j at (p, ps) into uv; with `jacobian`, its
-    // rows into jac as well. Returns the view's sum of squares.
-    auto view = [&](size_t j, const VecI &p, const Vec6 &ps, bool jacobian) {
+    // The residuals (projection - observed) of view j at (p, ps) into uv (2n); with `jac`, its
+    // Jacobian rows as well (row-major, NB columns). Returns the view's sum of squares.
+    auto view = [&](size_t j, const VecI &p, const Vec6 &ps, double *uv, double *jac) {
         const std::vector<cv::Point3d> &X = v.X[j];
         const size_t n = X.size();
         const double K4[4] = {p(0), p(1), p(2), p(3)};
         const double rv[3] = {ps(0), ps(1), ps(2)}, tv[3] = {ps(3), ps(4), ps(5)};
-        project_opencv(n ? &X[0].x : nullptr, n, rv, tv, K4, p.data() + 4, NC, uv.data(),
-                       jacobian ? jac.data() : nullptr);
+        project_opencv(n ? &X[0].x : nullptr, n, rv, tv, K4, p.data() + 4, NC, uv, jac);
         const double *obs = n ? &v.uv[j][0].x : nullptr;
         double c = 0;
         for (size_t k = 0; k < 2 * n; k++) {
@@ -358,11 +356,31 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
         }
         return c;
     };
+    // The views on every core (cli::parallel_for), summed in view order: the same sums as one
+    // thread's.
+    std::vector<double> view_cost(m_views);
     auto cost_of = [&](const VecI &p, const std::vector<Vec6> &ps) {
+        cli::parallel_for(m_views, jobs, [&](size_t j) {
+            std::vector<double> uv(2 * v.X[j].size());
+            view_cost[j] = view(j, p, ps[j], uv.data(), nullptr);
+        });
         double c = 0;
-        for (size_t j = 0; j < ps.size(); j++)
-            c += view(j, p, ps[j], false);
+        for (size_t j = 0; j < m_views; j++)
+            c += view_cost[j];
         return c;
+    };
+    // Lower triangle of [J e]'[J e] of each view: J'J in the top-left NB x NB, e'J in row NB.
+    std::vector<Eigen::Matrix<double, NB + 1, NB + 1>> L(m_views);
+    auto normal_of = [&](size_t j) {
+        const size_t n = v.X[j].size();
+        const Eigen::Index rows = Eigen::Index(2 * n);
+        std::vector<double> uv(2 * n), jac(2 * n * NB);
+        view(j, in, pose[j], uv.data(), jac.data());
+        Eigen::Matrix<double, Eigen::Dynamic, NB + 1> stack(rows, NB + 1);
+        stack.leftCols(NB) = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, NB, Eigen::RowMajor>>(jac.data(), rows, NB);
+        stack.col(NB) = Eigen::Map<const Eigen::VectorXd>(uv.data(), rows);
+        L[j].setZero();
+        L[j].template selfadjointView<Eigen::Lower>().rankUpdate(stack.transpose());
     };
     double cost = cost_of(in, pose), lambda = 1e-3;
     std::vector<double> history; // the cost after each accepted step
@@ -373,21 +391,15 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
     for (int it = 0; it < 200 && std::isfinite(cost); it++) {
         MatI U = MatI::Zero();
         VecI bi = VecI::Zero();
+        cli::parallel_for(m_views, jobs, normal_of);
         for (size_t j = 0; j < m_views; j++) {
-            const Eigen::Index rows = Eigen::Index(2 * v.X[j].size());
-            view(j, in, pose[j], true);
-            stack.topLeftCorner(rows, NB) =
-                Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, NB, Eigen::RowMajor>>(jac.data(), rows, NB);
-            stack.col(NB).head(rows) = Eigen::Map<const Eigen::VectorXd>(uv.data(), rows);
-            // Lower triangle of [J e]'[J e]: J'J in the top-left NB x NB, e'J in row NB.
-            Eigen::Matrix<double, NB + 1, NB + 1> L = Eigen::Matrix<double, NB + 1, NB + 1>::Zero();
-            L.template selfadjointView<Eigen::Lower>().rankUpdate(stack.topRows(rows).transpose());
-            const Eigen::Matrix<double, NB, NB> H = L.template topLeftCorner<NB, NB>().template selfadjointView<Eigen::Lower>();
+            const Eigen::Matrix<double, NB, NB> H =
+                L[j].template topLeftCorner<NB, NB>().template selfadjointView<Eigen::Lower>();
             V[j] = H.template topLeftCorner<6, 6>();
             W[j] = H.template bottomLeftCorner<NI, 6>();
             U += H.template bottomRightCorner<NI, NI>();
-            be[j] = -L.template block<1, 6>(NB, 0).transpose();
-            bi -= L.template block<1, NI>(NB, 6).transpose();
+            be[j] = -L[j].template block<1, 6>(NB, 0).transpose();
+            bi -= L[j].template block<1, NI>(NB, 6).transpose();
         }
         // A fixed parameter has a zero column: no row or column in U, W and the gradient.
         for (int k = 0; k < NI; k++)

@@ -120,39 +120,37 @@ void string_text(const std::string &s, std::string &out)
         out += '"';
 }
 
-// One flow map of the sequence, as cv::FileStorage lays it out.
+// One flow map of the sequence, as cv::FileStorage lays it out, built in `text` (cleared).
 struct FlowMap {
-    std::string &out;
-    size_t line_start;
+    std::string &text;
+    size_t line_start = 0;
     bool empty = true;
-    explicit FlowMap(std::string &o) : out(o)
+    explicit FlowMap(std::string &t) : text(t)
     {
-        out += "   - {";
-        line_start = out.size() - 6;
+        text.assign("   - {");
     }
-    void element(const char *key, const std::string &value)
+    void element(const char *key, size_t key_len, const char *value, size_t value_len)
     {
         if (!empty)
-            out += ',';
-        const size_t key_len = std::strlen(key);
-        const size_t offset = out.size() - line_start + key_len + value.size();
+            text += ',';
+        const size_t offset = text.size() - line_start + key_len + value_len;
         if (offset > size_t(kWrapMargin) && offset - kFlowIndent > 10) {
-            out += '\n';
-            line_start = out.size();
-            out.append(kFlowIndent, ' ');
+            text += '\n';
+            line_start = text.size();
+            text.append(kFlowIndent, ' ');
         } else {
-            out += ' ';
+            text += ' ';
         }
-        out.append(key, key_len);
-        out += ':';
-        out += value;
+        text.append(key, key_len);
+        text += ':';
+        text.append(value, value_len);
         empty = false;
     }
     void end()
     {
-        if (out.size() - line_start > size_t(kFlowIndent) && !empty)
-            out += ' ';
-        out += "}\n";
+        if (text.size() - line_start > size_t(kFlowIndent) && !empty)
+            text += ' ';
+        text += "}\n";
     }
 };
 
@@ -160,42 +158,46 @@ struct FlowMap {
 void residuals_text(const CalibrationReport &rep, std::string &out)
 {
     const Statistics &st = rep.result.statistics;
+    size_t points = 0;
+    for (const auto &im : rep.problem.images)
+        points += im.points.size();
+    out.reserve(out.size() + 270 * points + 64);
     out += "residuals:\n";
-    bool any = false;
-    std::string v;
+    std::string map_text, id;
+    map_text.reserve(512);
     for (size_t j = 0; j < rep.problem.images.size(); j++)
         for (size_t k = 0; k < rep.problem.images[j].points.size(); k++) {
             const auto &pt = rep.problem.images[j].points[k];
             const auto &ps = st.points[j][k];
-            FlowMap map(out);
-            char buf[32];
-            auto integer = [&](long x) {
+            FlowMap map(map_text);
+            char buf[64];
+            auto integer = [&](const char *key, size_t key_len, long x) {
                 const auto r = std::to_chars(buf, buf + sizeof buf, x);
-                v.assign(buf, r.ptr);
-                return v;
+                map.element(key, key_len, buf, size_t(r.ptr - buf));
             };
             // The residuals, redundancy numbers and w are written in single precision (as
             // cv::FileStorage writes a float: its value as a double).
-            auto single = [&](double x) {
-                v.clear();
-                real_text(double(float(x)), v);
-                return v;
+            std::string value;
+            auto single = [&](const char *key, size_t key_len, double x) {
+                value.clear();
+                real_text(double(float(x)), value);
+                map.element(key, key_len, value.data(), value.size());
             };
-            map.element("image", integer(long(j)));
-            v.clear();
-            string_text(pt.point, v);
-            map.element("point", v);
-            map.element("line", integer(pt.line));
-            map.element("vx", single(ps.residual(0)));
-            map.element("vy", single(ps.residual(1)));
-            map.element("redundancy_x", single(ps.redundancy(0)));
-            map.element("redundancy_y", single(ps.redundancy(1)));
-            map.element("w_x", single(ps.w_test(0)));
-            map.element("w_y", single(ps.w_test(1)));
+            integer("image", 5, long(j));
+            id.clear();
+            string_text(pt.point, id);
+            map.element("point", 5, id.data(), id.size());
+            integer("line", 4, pt.line);
+            single("vx", 2, ps.residual(0));
+            single("vy", 2, ps.residual(1));
+            single("redundancy_x", 12, ps.redundancy(0));
+            single("redundancy_y", 12, ps.redundancy(1));
+            single("w_x", 3, ps.w_test(0));
+            single("w_y", 3, ps.w_test(1));
             map.end();
-            any = true;
+            out += map_text;
         }
-    if (!any)
+    if (points == 0)
         out += "   []\n";
 }
 
