@@ -64,7 +64,8 @@ void real_text(double value, std::string &out)
         out += std::isnan(value) ? ".Nan" : value < 0 ? "-.Inf" : ".Inf";
         return;
     }
-    if (std::fabs(value) < 2147483647.0 && value == double(long(value))) {
+    // Integral values in the range of an int ("%d."), as cv::FileStorage writes them.
+    if (value >= -2147483648.0 && value <= 2147483647.0 && value == double(long(value))) {
         const auto r = std::to_chars(buf, buf + sizeof buf, long(value));
         out.append(buf, r.ptr);
         out += '.';
