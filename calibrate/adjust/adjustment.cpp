@@ -542,8 +542,11 @@ void compute_statistics(const Problem &problem, const Options &options, const No
     const zc_intrinsics in = to_zc(res->parameters.intrinsics, problem.r0);
     st.points.assign(m, {});
     st.rms_image.assign(m, 0);
-    double sum_all = 0;
-    for (size_t j = 0; j < m; j++) {
+    std::vector<double> sum_image(m, 0); // per image, summed afterwards in image order
+    size_t n_points = 0;
+    for (const auto &im : problem.images)
+        n_points += im.points.size();
+    cli::parallel_for(m, evaluation_jobs(n_points), [&](size_t j) {
         PoseFrame frame;
         make_pose_frame(res->parameters.poses[j], &frame);
         Eigen::Matrix<double, 16, 16> Csub;
@@ -571,8 +574,11 @@ void compute_statistics(const Problem &problem, const Options &options, const No
             st.points[j].push_back(ps);
         }
         st.rms_image[j] = problem.images[j].points.empty() ? 0 : std::sqrt(sum / problem.images[j].points.size());
+        sum_image[j] = sum;
+    });
+    double sum_all = 0;
+    for (double sum : sum_image)
         sum_all += sum;
-    }
     st.rms = std::sqrt(sum_all / points);
 }
 
@@ -587,7 +593,10 @@ std::string parameter_name(const Problem &problem, ParamRef ref)
     return std::string(extrinsic_name(ref.index)) + "[" + img + "]";
 }
 
-void validate(const Problem &problem, const Options &options)
+namespace {
+
+// validate(), with or without the point-id check (`ids`).
+void validate_problem(const Problem &problem, const Options &options, bool ids)
 {
     const std::string src = problem.source.empty() ? std::string("observations") : problem.source;
     if (problem.images.empty())
@@ -599,7 +608,8 @@ void validate(const Problem &problem, const Options &options)
     for (const Image &im : problem.images)
         total += im.points.size();
     std::unordered_map<std::string_view, const ImagePoint *> world;
-    world.reserve(std::min<size_t>(total, 1 << 16));
+    if (ids)
+        world.reserve(std::min<size_t>(total, 1 << 16));
     int points = 0;
     for (const Image &im : problem.images) {
         if (im.points.size() < 3)
@@ -636,6 +646,10 @@ void validate(const Problem &problem, const Options &options)
             if (!(pt.weight > 0) || !std::isfinite(pt.weight))
                 throw InputError(where(problem, pt) + ": point '" + pt.point +
                                  "' has a weight that is not a positive finite number (sigma must be > 0)");
+            if (!ids) {
+                points++;
+                continue;
+            }
             const auto [it, first] = world.emplace(std::string_view(pt.point), &pt);
             if (!first && (it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
                 std::ostringstream m;
@@ -659,6 +673,10 @@ void validate(const Problem &problem, const Options &options)
                          std::to_string(2 * points) + " equations for " + std::to_string(free) +
                          " free unknowns; need more equations than unknowns");
 }
+
+} // namespace
+
+void validate(const Problem &problem, const Options &options) { validate_problem(problem, options, true); }
 
 namespace {
 
@@ -794,9 +812,11 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
 
 } // namespace
 
-Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+namespace {
+
+Result adjust_checked(const Problem &problem, const Parameters &initial, const Options &options, bool ids)
 {
-    validate(problem, options);
+    validate_problem(problem, options, ids);
     if (initial.poses.size() != problem.images.size())
         throw std::invalid_argument("adjust: one initial pose per image is required");
     if (!initial.intrinsics.allFinite())
@@ -814,6 +834,18 @@ Result adjust(const Problem &problem, const Parameters &initial, const Options &
         return r2;
     }
     return gauss_newton(problem, initial, options);
+}
+
+} // namespace
+
+Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    return adjust_checked(problem, initial, options, true);
+}
+
+Result adjust_known_ids(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    return adjust_checked(problem, initial, options, false);
 }
 
 } // namespace zc::adjust

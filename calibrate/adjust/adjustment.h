@@ -149,4 +149,10 @@ void validate(const Problem &problem, const Options &options);
 // when a point is behind the camera at the initial values, and SingularError.
 Result adjust(const Problem &problem, const Parameters &initial, const Options &options);
 
+// adjust() for a problem whose points are those (or some) of a problem that passed validate()
+// with their ids and world coordinates unchanged (a reweighted copy, data snooping's subsets):
+// every check of validate() but the one of the point ids (one world point per id, an
+// O(points) hash of every id), the same result and errors otherwise.
+Result adjust_known_ids(const Problem &problem, const Parameters &initial, const Options &options);
+
 } // namespace zc::adjust

@@ -333,7 +333,8 @@ Parameters robust_first_pass(const Problem &problem, const Parameters &start,
         double least_weight = 1; // the smallest Cauchy factor of the last reweighting
         try {
             for (int round = 0; round < 6; round++) {
-                Result r = adjust(w, p, opt);
+                // The first round checks the problem; the others adjust the same points reweighted.
+                Result r = round == 0 ? adjust(w, p, opt) : adjust_known_ids(w, p, opt);
                 if (!r.parameters.intrinsics.allFinite() || !(r.parameters.intrinsics(FX) > 0) ||
                     !(r.parameters.intrinsics(FY) > 0))
                     break;

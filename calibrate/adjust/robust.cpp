@@ -90,7 +90,8 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
         return adjust_with_data_snooping(problem, initial, options, snooping);
     for (int round = 0; round < 8; round++) {
         try {
-            Result r = adjust(w, p, ro);
+            // The first round checks the problem; the others adjust the same points reweighted.
+            Result r = round == 0 ? adjust(w, p, ro) : adjust_known_ids(w, p, ro);
             if (!r.parameters.intrinsics.allFinite())
                 break;
             p = r.parameters;

@@ -104,7 +104,7 @@ SnoopingResult adjust_with_data_snooping(const Problem &problem, const Parameter
                     kept.push_back(points[k]);
             points.swap(kept);
         }
-        out.result = adjust(out.cleaned, out.result.parameters, opt);
+        out.result = adjust_known_ids(out.cleaned, out.result.parameters, opt); // a subset of the first
     }
     return out;
 }
