@@ -416,11 +416,14 @@ int main(int, char **argv)
                     std::string zc_bin = argv[0];
                     zc_bin = zc_bin.substr(0, zc_bin.find_last_of('/') + 1) + "../bin/zoomcal";
                     const double proc = access(zc_bin.c_str(), X_OK) == 0 ? calibrate_process_ms(p, 0.2, 5, zc_bin.c_str()) : -1;
+                    // mrcal's figure is best of 5; r.ns includes zoomcal's initial values (its
+                    // seed), r.ns - r.init_ns is mrcal_optimize alone.
+                    const double mr_opt = (r.ns - r.init_ns) * 1e-6, mr_all = r.ns * 1e-6;
                     if (proc > 0)
                         std::printf("%-11s %-7s %3d  zoomcal calibrate as a process (start, read, adjust, snoop, OpenCV "
-                                    "re-adjustment, write): %.1f ms median of 5; mrcal's optimizer alone %.1f ms; "
-                                    "process/mrcal %.2f\n",
-                                    "board12x12", "5-term", m, proc, r.ns * 1e-6, proc / (r.ns * 1e-6));
+                                    "re-adjustment, write): %.1f ms median of 5; mrcal's optimizer alone %.1f ms "
+                                    "(%.1f ms with the initial values); process/mrcal %.2f (%.2f)\n",
+                                    "board12x12", "5-term", m, proc, mr_opt, mr_all, proc / mr_opt, proc / mr_all);
                     else
                         std::printf("zoomcal calibrate process: %s not built or failed\n", zc_bin.c_str());
                 }

@@ -20,6 +20,10 @@
 // and the per-image blocks are eliminated (Schur complement) so a step costs
 // O(points) + O(m) 6x6 solves + one 10x10 solve:
 //     S = U - sum W_j V_j^-1 W_j',  S d_i = b_i - sum W_j V_j^-1 b_j,  d_j = V_j^-1 (b_j - W_j' d_i).
+// Trial points of the iteration are judged by their cost alone (no Jacobian); the normal
+// equations are built only at accepted points. A problem of 2000 points or more evaluates its
+// images on every core, summed in the serial order: the results are bit-identical to one
+// thread's.
 // The system is first scaled to unit diagonal (Jacobi) for conditioning; a free parameter with
 // a zero column, or a scaled block with an eigenvalue below Options::singular_threshold,
 // means the geometry does not determine the parameters: SingularError names them.
