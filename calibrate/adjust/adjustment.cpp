@@ -5,8 +5,12 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <string_view>
+#include <thread>
+#include <unordered_map>
 
 #include "adjust/collinearity.h"
+#include "cli/parallel.h"
 
 namespace zc::adjust {
 
@@ -60,46 +64,59 @@ struct EvalFailure {
 // points and their residuals, sqrt(w) [A_i A_e v] (2n x 17), are stacked and the image's
 // 16 x 16 block of A'WA and its gradient A'Wv come out of one symmetric rank-2n update of
 // the 17 x 17 product (one cache-friendly kernel instead of 10 x 10, 10 x 6 and 6 x 6 outer
-// products per point). The stack is allocated once per evaluation at the size of the
-// largest image.
+// products per point).
+//
+// Large problems spread the images over the cores (cli::parallel_for). Each image's block and
+// each point's weighted square come out of the same arithmetic on any thread, and they are
+// summed afterwards in the serial order (the cost point by point, U image by image), so the
+// result is bit-identical to a serial evaluation; the failure reported is the first in order.
+constexpr size_t kParallelPoints = 2000; // below, one thread (the threads' start-up dominates)
+
+int evaluation_jobs(size_t points)
+{
+    if (points < kParallelPoints)
+        return 1;
+    const unsigned n = std::thread::hardware_concurrency();
+    return n < 2 ? 1 : int(std::min(n, 8u));
+}
+
 bool evaluate(const Problem &problem, const Parameters &params,
               NormalSystem *normal, double *cost, EvalFailure *failure)
 {
     constexpr int kBlock = kIntrinsics + kExtrinsics;
     using Stack = Eigen::Matrix<double, Eigen::Dynamic, kBlock + 1>;
+    using Lower = Eigen::Matrix<double, kBlock + 1, kBlock + 1>;
     const size_t m = problem.images.size();
     const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
-    Stack J;
-    if (normal) {
-        size_t largest = 0;
-        for (const Image &im : problem.images)
-            largest = std::max(largest, im.points.size());
-        J.resize(Eigen::Index(2 * largest), kBlock + 1);
-        normal->U.setZero();
-        normal->bi.setZero();
-        normal->V.resize(m);
-        normal->W.resize(m);
-        normal->be.resize(m);
-    }
-    double total = 0;
-    Eigen::Vector2d v;
-    Jacobian2x10 Ji;
-    Jacobian2x6 Je;
-    for (size_t j = 0; j < m; j++) {
+    std::vector<size_t> first(m + 1, 0); // the images' first point in `square`
+    for (size_t j = 0; j < m; j++)
+        first[j + 1] = first[j] + problem.images[j].points.size();
+    std::vector<double> square(first[m]); // weight (v^2 + w^2) of each point
+    std::vector<Lower> L(normal ? m : 0);
+    std::vector<EvalFailure> failed(m); // status ZC_OK: the image evaluated
+    auto image = [&](size_t j) {
         PoseFrame frame;
         int st = make_pose_frame(params.poses[j], &frame);
         if (st != ZC_OK) {
-            *failure = {nullptr, j, st};
-            return false;
+            failed[j] = {nullptr, j, st};
+            return;
         }
+        const auto &points = problem.images[j].points;
+        Stack J;
+        if (normal)
+            J.resize(Eigen::Index(2 * points.size()), kBlock + 1);
+        Eigen::Vector2d v;
+        Jacobian2x10 Ji;
+        Jacobian2x6 Je;
         Eigen::Index row = 0;
-        for (const ImagePoint &pt : problem.images[j].points) {
+        for (size_t k = 0; k < points.size(); k++) {
+            const ImagePoint &pt = points[k];
             st = collinearity(in, frame, pt.X, pt.x, &v, normal ? &Ji : nullptr, normal ? &Je : nullptr);
             if (st != ZC_OK) {
-                *failure = {&pt, j, st};
-                return false;
+                failed[j] = {&pt, j, st};
+                return;
             }
-            total += pt.weight * v.squaredNorm();
+            square[first[j] + k] = pt.weight * v.squaredNorm();
             if (normal) {
                 const double sw = std::sqrt(pt.weight);
                 J.block<2, kIntrinsics>(row, 0) = sw * Ji;
@@ -110,15 +127,33 @@ bool evaluate(const Problem &problem, const Parameters &params,
         }
         if (normal) {
             // Lower triangle of [A v]' W [A v]: A'WA in the top-left 16 x 16, v'WA in row 16.
-            Eigen::Matrix<double, kBlock + 1, kBlock + 1> L = Eigen::Matrix<double, kBlock + 1, kBlock + 1>::Zero();
-            L.selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+            L[j].setZero();
+            L[j].selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+        }
+    };
+    cli::parallel_for(m, evaluation_jobs(first[m]), image);
+    for (size_t j = 0; j < m; j++)
+        if (failed[j].status != ZC_OK) {
+            *failure = failed[j];
+            return false;
+        }
+    double total = 0;
+    for (double q : square)
+        total += q;
+    if (normal) {
+        normal->U.setZero();
+        normal->bi.setZero();
+        normal->V.resize(m);
+        normal->W.resize(m);
+        normal->be.resize(m);
+        for (size_t j = 0; j < m; j++) {
             const Eigen::Matrix<double, kBlock, kBlock> H =
-                L.topLeftCorner<kBlock, kBlock>().selfadjointView<Eigen::Lower>();
+                L[j].topLeftCorner<kBlock, kBlock>().selfadjointView<Eigen::Lower>();
             normal->U += H.topLeftCorner<kIntrinsics, kIntrinsics>();
             normal->W[j] = H.topRightCorner<kIntrinsics, kExtrinsics>();
             normal->V[j] = H.bottomRightCorner<kExtrinsics, kExtrinsics>();
-            normal->bi -= L.block<1, kIntrinsics>(kBlock, 0).transpose();
-            normal->be[j] = -L.block<1, kExtrinsics>(kBlock, kIntrinsics).transpose();
+            normal->bi -= L[j].block<1, kIntrinsics>(kBlock, 0).transpose();
+            normal->be[j] = -L[j].block<1, kExtrinsics>(kBlock, kIntrinsics).transpose();
         }
     }
     if (!std::isfinite(total)) {
@@ -507,8 +542,11 @@ void compute_statistics(const Problem &problem, const Options &options, const No
     const zc_intrinsics in = to_zc(res->parameters.intrinsics, problem.r0);
     st.points.assign(m, {});
     st.rms_image.assign(m, 0);
-    double sum_all = 0;
-    for (size_t j = 0; j < m; j++) {
+    std::vector<double> sum_image(m, 0); // per image, summed afterwards in image order
+    size_t n_points = 0;
+    for (const auto &im : problem.images)
+        n_points += im.points.size();
+    cli::parallel_for(m, evaluation_jobs(n_points), [&](size_t j) {
         PoseFrame frame;
         make_pose_frame(res->parameters.poses[j], &frame);
         Eigen::Matrix<double, 16, 16> Csub;
@@ -536,8 +574,11 @@ void compute_statistics(const Problem &problem, const Options &options, const No
             st.points[j].push_back(ps);
         }
         st.rms_image[j] = problem.images[j].points.empty() ? 0 : std::sqrt(sum / problem.images[j].points.size());
+        sum_image[j] = sum;
+    });
+    double sum_all = 0;
+    for (double sum : sum_image)
         sum_all += sum;
-    }
     st.rms = std::sqrt(sum_all / points);
 }
 
@@ -552,14 +593,23 @@ std::string parameter_name(const Problem &problem, ParamRef ref)
     return std::string(extrinsic_name(ref.index)) + "[" + img + "]";
 }
 
-void validate(const Problem &problem, const Options &options)
+namespace {
+
+// validate(), with or without the point-id check (`ids`).
+void validate_problem(const Problem &problem, const Options &options, bool ids)
 {
     const std::string src = problem.source.empty() ? std::string("observations") : problem.source;
     if (problem.images.empty())
         throw InputError(src + ": no observations");
     if (!(problem.r0 > 0) || !std::isfinite(problem.r0))
         throw InputError(src + ": r0 must be a positive number of pixels");
-    std::map<std::string, const ImagePoint *> world;
+    // The first occurrence of each point id (the problem outlives the map).
+    size_t total = 0;
+    for (const Image &im : problem.images)
+        total += im.points.size();
+    std::unordered_map<std::string_view, const ImagePoint *> world;
+    if (ids)
+        world.reserve(std::min<size_t>(total, 1 << 16));
     int points = 0;
     for (const Image &im : problem.images) {
         if (im.points.size() < 3)
@@ -596,10 +646,12 @@ void validate(const Problem &problem, const Options &options)
             if (!(pt.weight > 0) || !std::isfinite(pt.weight))
                 throw InputError(where(problem, pt) + ": point '" + pt.point +
                                  "' has a weight that is not a positive finite number (sigma must be > 0)");
-            auto it = world.find(pt.point);
-            if (it == world.end()) {
-                world[pt.point] = &pt;
-            } else if ((it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
+            if (!ids) {
+                points++;
+                continue;
+            }
+            const auto [it, first] = world.emplace(std::string_view(pt.point), &pt);
+            if (!first && (it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
                 std::ostringstream m;
                 m.precision(10);
                 m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = " << pt.X.transpose()
@@ -622,6 +674,10 @@ void validate(const Problem &problem, const Options &options)
                          " free unknowns; need more equations than unknowns");
 }
 
+} // namespace
+
+void validate(const Problem &problem, const Options &options) { validate_problem(problem, options, true); }
+
 namespace {
 
 // The Gauss-Newton step `full` from `at` (cost f0) increased the cost. In an ill-conditioned,
@@ -630,10 +686,10 @@ namespace {
 // the iteration would creep. So shorter steps along the same direction first: each length
 // the minimum of the parabola through f0, the slope -2 d'b at 0 and the last cost, kept
 // within [0.1, 0.5] of the last length (f1: the cost at the full step, infinite when the
-// model cannot be evaluated there). True with *step, *next and *normal set when one
-// decreases the cost.
+// model cannot be evaluated there). True with *step, *next and *cost set when one decreases
+// the cost.
 bool backtrack(const Problem &problem, const Parameters &at, double f0, double f1, const Step &full, Step *step,
-               Parameters *next, NormalSystem *normal)
+               Parameters *next, double *next_cost)
 {
     double a = 1, fa = f1;
     EvalFailure f;
@@ -643,14 +699,13 @@ bool backtrack(const Problem &problem, const Parameters &at, double f0, double f
         an = std::min(0.5 * a, std::max(0.1 * a, an));
         Step s = scaled_step(full, an);
         Parameters p = apply(at, s);
-        NormalSystem ns;
         double cost = std::numeric_limits<double>::infinity();
-        if (!evaluate(problem, p, &ns, &cost, &f))
+        if (!evaluate(problem, p, nullptr, &cost, &f))
             cost = std::numeric_limits<double>::infinity();
         if (cost < f0) {
             *step = s;
             *next = p;
-            *normal = std::move(ns);
+            *next_cost = cost;
             return true;
         }
         a = an;
@@ -671,10 +726,19 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
     for (size_t j = 0; j < problem.images.size(); j++)
         for (int k = 0; k < kExtrinsics; k++)
             redundancy -= !options.fixed.pose_fixed(j, k);
+    // Trial points are judged by their cost alone (no Jacobian: a fifth of the work); the
+    // normal equations are built at the accepted point when another step follows, or for the
+    // statistics.
     NormalSystem n = build_normal(problem, res.parameters);
+    bool n_current = true; // n is the system at res.parameters
     bool n_scaled = false; // n is scaled in place by scale_system before each step
+    double current = n.cost;
     double lambda = 0;
     for (res.iterations = 0; res.iterations < options.max_iterations;) {
+        if (!n_current) {
+            n = build_normal(problem, res.parameters);
+            n_current = true;
+        }
         std::string unobserved = scale_system(problem, options, &n);
         n_scaled = true;
         (void)checked_schur(problem, options, n, unobserved);
@@ -683,40 +747,37 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
         double trial = lambda;
         Step step;
         Parameters next;
-        NormalSystem candidate;
+        double next_cost = std::numeric_limits<double>::infinity();
         for (;;) {
             step = solve(n, schur(n, options, trial), trial);
             next = apply(res.parameters, step);
-            // The trial point's normal equations are built with its cost: a Gauss-Newton step
-            // is almost always accepted, and they are the next iteration's.
             double cost = std::numeric_limits<double>::infinity();
             EvalFailure f;
-            if (!evaluate(problem, next, &candidate, &cost, &f))
+            if (!evaluate(problem, next, nullptr, &cost, &f))
                 cost = std::numeric_limits<double>::infinity();
-            if (cost < n.cost) {
+            if (cost < current) {
                 // Along d the cost is about the parabola f0 - 2 a d'b + c a^2 through f(1):
                 // its minimum a* = d'b / c. Gauss-Newton's a = 1 is right where the linear
                 // model holds; in a curved, ill-conditioned valley (a free principal point at
                 // long focal lengths) a* departs from 1 and steps at 1 zig-zag or creep.
-                const double c = cost - n.cost + 2 * step.descent;
+                const double c = cost - current + 2 * step.descent;
                 const double a = c > 0 ? step.descent / c : 1;
                 if (std::fabs(a - 1) > 0.25 && a > 0 && a < 4) {
                     Step sa = scaled_step(step, a);
                     Parameters pa = apply(res.parameters, sa);
-                    NormalSystem na;
                     double ca = std::numeric_limits<double>::infinity();
-                    if (evaluate(problem, pa, &na, &ca, &f) && ca < cost) {
+                    if (evaluate(problem, pa, nullptr, &ca, &f) && ca < cost) {
                         step = sa;
                         next = pa;
-                        candidate = std::move(na);
                         cost = ca;
                     }
                 }
+                next_cost = cost;
                 accepted = true;
                 lambda = trial < 1e-7 ? 0 : trial / 10;
                 break;
             }
-            if (trial == 0 && backtrack(problem, res.parameters, n.cost, cost, step, &step, &next, &candidate)) {
+            if (trial == 0 && backtrack(problem, res.parameters, current, cost, step, &step, &next, &next_cost)) {
                 accepted = true;
                 break;
             }
@@ -730,30 +791,32 @@ Result gauss_newton(const Problem &problem, const Parameters &initial, const Opt
             break;
         }
         res.parameters = next;
-        n = std::move(candidate);
-        n_scaled = false;
+        current = next_cost;
+        n_current = false;
         // Converged when the step is negligible in the scaled system, or when it moves every
         // parameter by less than sigma_tolerance of its standard deviation: d'N d bounds
         // (e'd)^2 / (e'N^-1 e) for every direction e, so |delta_i| <= sqrt(d'N d / sigma0^2)
         // sigma_i, however large sigma_i is (a free principal point at the tele end).
-        const double sigma0_sq = n.cost / redundancy;
+        const double sigma0_sq = current / redundancy;
         if (step.max_scaled < options.step_tolerance ||
             step.mahalanobis2 <= options.sigma_tolerance * options.sigma_tolerance * sigma0_sq) {
             res.converged = true;
             break;
         }
     }
-    res.cost = n.cost;
+    res.cost = current;
     if (options.statistics)
-        compute_statistics(problem, options, n_scaled ? nullptr : &n, &res);
+        compute_statistics(problem, options, n_current && !n_scaled ? &n : nullptr, &res);
     return res;
 }
 
 } // namespace
 
-Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+namespace {
+
+Result adjust_checked(const Problem &problem, const Parameters &initial, const Options &options, bool ids)
 {
-    validate(problem, options);
+    validate_problem(problem, options, ids);
     if (initial.poses.size() != problem.images.size())
         throw std::invalid_argument("adjust: one initial pose per image is required");
     if (!initial.intrinsics.allFinite())
@@ -771,6 +834,18 @@ Result adjust(const Problem &problem, const Parameters &initial, const Options &
         return r2;
     }
     return gauss_newton(problem, initial, options);
+}
+
+} // namespace
+
+Result adjust(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    return adjust_checked(problem, initial, options, true);
+}
+
+Result adjust_known_ids(const Problem &problem, const Parameters &initial, const Options &options)
+{
+    return adjust_checked(problem, initial, options, false);
 }
 
 } // namespace zc::adjust

@@ -20,6 +20,10 @@
 // and the per-image blocks are eliminated (Schur complement) so a step costs
 // O(points) + O(m) 6x6 solves + one 10x10 solve:
 //     S = U - sum W_j V_j^-1 W_j',  S d_i = b_i - sum W_j V_j^-1 b_j,  d_j = V_j^-1 (b_j - W_j' d_i).
+// Trial points of the iteration are judged by their cost alone (no Jacobian); the normal
+// equations are built only at accepted points. A problem of 2000 points or more evaluates its
+// images on every core, summed in the serial order: the results are bit-identical to one
+// thread's.
 // The system is first scaled to unit diagonal (Jacobi) for conditioning; a free parameter with
 // a zero column, or a scaled block with an eigenvalue below Options::singular_threshold,
 // means the geometry does not determine the parameters: SingularError names them.
@@ -148,5 +152,11 @@ void validate(const Problem &problem, const Options &options);
 // Runs the adjustment from `initial` (one pose per image). Throws InputError from validate(),
 // when a point is behind the camera at the initial values, and SingularError.
 Result adjust(const Problem &problem, const Parameters &initial, const Options &options);
+
+// adjust() for a problem whose points are those (or some) of a problem that passed validate()
+// with their ids and world coordinates unchanged (a reweighted copy, data snooping's subsets):
+// every check of validate() but the one of the point ids (one world point per id, an
+// O(points) hash of every id), the same result and errors otherwise.
+Result adjust_known_ids(const Problem &problem, const Parameters &initial, const Options &options);
 
 } // namespace zc::adjust
