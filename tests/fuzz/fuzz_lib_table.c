@@ -39,6 +39,13 @@ static void exercise(const zc_table *t, zc_real zoom, zc_real focus, int at_node
     uint32_t c;
     const int rc_all = zc_table_eval_all(t, zoom, focus, values, ZC_TABLE_MAX_CHANNELS);
     int rc;
+    /* A setting the harness derives from an axis near +-DBL_MAX (zhi * 2 + 1) can be
+     * infinite: every lookup refuses it (the 10-minute run found such a table). */
+    if (!isfinite(zoom) || !isfinite(focus)) {
+        check(rc_all == ZC_ERR_INVAL);
+        check(zc_table_lookup(t, zoom, focus, &in) == ZC_ERR_INVAL);
+        return;
+    }
     check(rc_all == ZC_OK || rc_all == ZC_WARN_CLAMPED || rc_all == ZC_ERR_VALUE);
     if (at_node)
         check(rc_all != ZC_WARN_CLAMPED);
