@@ -43,7 +43,8 @@ static void exercise(const zc_table *t, zc_real zoom, zc_real focus, int at_node
      * infinite: every lookup refuses it (the 10-minute run found such a table). */
     if (!isfinite(zoom) || !isfinite(focus)) {
         check(rc_all == ZC_ERR_INVAL);
-        check(zc_table_lookup(t, zoom, focus, &in) == ZC_ERR_INVAL);
+        rc = zc_table_lookup(t, zoom, focus, &in);
+        check(rc == ZC_ERR_INVAL || rc == ZC_ERR_CHANNEL); /* a table without fx: either refusal */
         return;
     }
     check(rc_all == ZC_OK || rc_all == ZC_WARN_CLAMPED || rc_all == ZC_ERR_VALUE);
