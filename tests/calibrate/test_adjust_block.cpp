@@ -46,6 +46,20 @@ Layout layout_of(const Problem &p, const FixedMask &fixed)
     return l;
 }
 
+// Row c (0: x, 1: y) of the dense design matrix for a point of image j: its Jacobian columns
+// placed at the free parameters' places in the layout.
+Eigen::VectorXd dense_row(const Layout &l, size_t j, const Jacobian2x10 &Ji, const Jacobian2x6 &Je, int c)
+{
+    Eigen::VectorXd a = Eigen::VectorXd::Zero(l.size);
+    for (int k = 0; k < kIntrinsics; k++)
+        if (l.intrinsic[k] >= 0)
+            a(l.intrinsic[k]) = Ji(c, k);
+    for (int k = 0; k < kExtrinsics; k++)
+        if (l.pose[j][k] >= 0)
+            a(l.pose[j][k]) = Je(c, k);
+    return a;
+}
+
 struct Dense {
     Eigen::MatrixXd N, C;
     Eigen::VectorXd gradient; // A'W v
@@ -70,13 +84,7 @@ Dense dense_reference(const Problem &p, const Parameters &params, const Layout &
             assert_int_equal(collinearity(in, frame, pt.X, pt.x, &v, &Ji, &Je), ZC_OK);
             // The point's row in the dense free vector.
             for (int c = 0; c < 2; c++) {
-                Eigen::VectorXd a = Eigen::VectorXd::Zero(l.size);
-                for (int k = 0; k < kIntrinsics; k++)
-                    if (l.intrinsic[k] >= 0)
-                        a(l.intrinsic[k]) = Ji(c, k);
-                for (int k = 0; k < kExtrinsics; k++)
-                    if (l.pose[j][k] >= 0)
-                        a(l.pose[j][k]) = Je(c, k);
+                const Eigen::VectorXd a = dense_row(l, j, Ji, Je, c);
                 d.N.noalias() += pt.weight * a * a.transpose();
                 d.gradient += pt.weight * v(c) * a;
             }
@@ -203,13 +211,7 @@ void compare_with_dense(const Problem &p, const Options &opt, const Result &r)
             Jacobian2x6 Je;
             collinearity(in, frame, pt.X, pt.x, &v, &Ji, &Je);
             for (int c = 0; c < 2; c++) {
-                Eigen::VectorXd a = Eigen::VectorXd::Zero(l.size);
-                for (int k = 0; k < kIntrinsics; k++)
-                    if (l.intrinsic[k] >= 0)
-                        a(l.intrinsic[k]) = Ji(c, k);
-                for (int k = 0; k < kExtrinsics; k++)
-                    if (l.pose[j][k] >= 0)
-                        a(l.pose[j][k]) = Je(c, k);
+                const Eigen::VectorXd a = dense_row(l, j, Ji, Je, c);
                 const double rk = 1 - pt.weight * a.dot(d.C * a);
                 const double wk = v(c) * std::sqrt(pt.weight) / (st.sigma0 * std::sqrt(rk));
                 const PointStatistics &ps = st.points[j][i];
