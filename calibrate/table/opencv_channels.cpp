@@ -56,9 +56,11 @@ void opencv_channels_to_pixels(Grid &grid)
     }
 }
 
-std::vector<std::string> opencv_shared_group()
+void prepare_opencv_channels(Grid &grid, BuildOptions &options)
 {
-    return {"cv_k1_px", "cv_k2_px", "cv_k3_px", "cv_p1_px", "cv_p2_px", "cv_k4_px", "cv_k5_px", "cv_k6_px"};
+    opencv_channels_to_pixels(grid);
+    options.shared_choice.push_back(
+        {"cv_k1_px", "cv_k2_px", "cv_k3_px", "cv_p1_px", "cv_p2_px", "cv_k4_px", "cv_k5_px", "cv_k6_px"});
 }
 
 int opencv_channels_at(const zc_table &t, const std::string &path, double zoom, double focus,

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "table/builder.h"
 #include "table/grid.h"
 #include "zoomcal/table.h"
 
@@ -31,9 +32,10 @@ namespace zc::table {
 // or a cv_fx that is not > 0 (naming its line).
 void opencv_channels_to_pixels(Grid &grid);
 
-// The channel group to interpolate alike (BuildOptions::shared_choice): the pixel-unit terms,
-// k1 first (the leading term).
-std::vector<std::string> opencv_shared_group();
+// What `table build` does with a grid before building: opencv_channels_to_pixels(grid), and
+// the pixel-unit terms (k1 first, the leading term) as one BuildOptions::shared_choice group.
+// Errors as opencv_channels_to_pixels.
+void prepare_opencv_channels(Grid &grid, BuildOptions &options);
 
 // OpenCV's model at (zoom, focus) from the table's channels: v = fx, fy, cx, cy (px, OpenCV's
 // frame: v down), k1, k2, p1, p2, k3 and, for the rational model, k4, k5, k6 (OpenCV's units);

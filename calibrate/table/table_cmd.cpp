@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "cli/args.h"
-#include "table/opencv_channels.h"
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
@@ -21,6 +20,7 @@
 #include "table/export_table.h"
 #include "table/grid.h"
 #include "table/import_lensfun.h"
+#include "table/opencv_channels.h"
 #include "table/table_image.h"
 #include "table/table_cmd.h"
 #include "zoomcal/zoomcal.h"
@@ -173,8 +173,7 @@ int cmd_build(int argc, char **argv)
         }
     }
     Grid grid = to_grid(csv);
-    opencv_channels_to_pixels(grid); // table/opencv_channels.h: OpenCV's terms in pixel units
-    opt.shared_choice = {opencv_shared_group()};
+    prepare_opencv_channels(grid, opt); // table/opencv_channels.h: OpenCV's terms in pixel units
     char crc[16];
     std::snprintf(crc, sizeof crc, "0x%08x", unsigned(zc_crc32(0, text.data(), text.size())));
     opt.input_description = grid_path + " (crc32 " + crc + ", " + std::to_string(csv.rows.size()) +

@@ -123,10 +123,8 @@ std::vector<uint8_t> build(bool pixel_units)
     opt.image_width = W;
     opt.image_height = H;
     opt.date = "2026-01-01T00:00:00Z";
-    if (pixel_units) { // as `zoomcal table build` (table_cmd.cpp)
-        opencv_channels_to_pixels(grid);
-        opt.shared_choice = {opencv_shared_group()};
-    }
+    if (pixel_units) // what `zoomcal table build` does (table_cmd.cpp)
+        prepare_opencv_channels(grid, opt);
     return build_table(grid, opt).image;
 }
 
