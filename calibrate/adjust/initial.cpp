@@ -388,12 +388,8 @@ Parameters robust_first_pass(const Problem &problem, const Parameters &start,
 
 ImageSize parse_image_size(const std::string &text)
 {
-    auto parts = cli::split(text, 'x');
-    if (parts.size() == 2) {
-        auto w = cli::parse_integer(parts[0]), h = cli::parse_integer(parts[1]);
-        if (w && h && *w > 1 && *h > 1 && *w < 1000000 && *h < 1000000)
-            return {int(*w), int(*h)};
-    }
+    if (const auto s = cli::parse_size(text))
+        return {s->first, s->second};
     throw UsageError("--image-size: '" + text + "' is not WIDTHxHEIGHT in pixels");
 }
 

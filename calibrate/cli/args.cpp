@@ -159,6 +159,17 @@ std::string why_not_real(const std::string &text)
     return "is a finite number";
 }
 
+std::optional<std::pair<int, int>> parse_size(const std::string &text)
+{
+    const auto parts = split(text, 'x');
+    if (parts.size() != 2)
+        return std::nullopt;
+    const auto w = parse_integer(parts[0]), h = parse_integer(parts[1]);
+    if (!w || !h || *w < 2 || *h < 2 || *w > 999999 || *h > 999999)
+        return std::nullopt;
+    return std::make_pair(int(*w), int(*h));
+}
+
 std::optional<long> parse_integer(const std::string &text)
 {
     std::string t = trim(text);

@@ -7,6 +7,7 @@
 
 #include <map>
 #include <optional>
+#include <utility>
 #include <set>
 #include <string>
 #include <vector>
@@ -53,6 +54,8 @@ std::optional<double> parse_real(const std::string &text);
 std::string why_not_real(const std::string &text);
 // Parses a whole string as a base-10 integer; nullopt if it is not one.
 std::optional<long> parse_integer(const std::string &text);
+// An image size "WIDTHxHEIGHT" in pixels, integers 2 .. 999999 each; nullopt otherwise.
+std::optional<std::pair<int, int>> parse_size(const std::string &text);
 // Splits on a separator, keeping empty fields.
 std::vector<std::string> split(const std::string &text, char sep);
 // Removes leading and trailing blanks (space, tab, CR).

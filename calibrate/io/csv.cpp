@@ -1,7 +1,5 @@
 #include "io/csv.h"
 
-#include <optional>
-
 #include "cli/args.h"
 #include "cli/command.h"
 
@@ -175,19 +173,16 @@ void csv_image_size(const CsvDocument &doc, const std::string &source, int *widt
         if (t.compare(0, 11, "image_size:") != 0)
             continue;
         const std::string value = cli::trim(t.substr(11));
-        const auto parts = cli::split(value, 'x');
-        std::optional<long> a, b;
-        if (parts.size() == 2)
-            a = cli::parse_integer(parts[0]), b = cli::parse_integer(parts[1]);
-        if (!a || !b || *a < 2 || *b < 2 || *a > 999999 || *b > 999999)
+        const auto size = cli::parse_size(value);
+        if (!size)
             throw InputError(csv_position(source, c.line, 1) + ": image_size '" + value +
                              "' is not WIDTHxHEIGHT in pixels (2 .. 999999 each)");
-        if (*width > 0 && (*width != int(*a) || *height != int(*b)))
+        if (*width > 0 && (*width != size->first || *height != size->second))
             throw InputError(csv_position(source, c.line, 1) + ": a second image_size (" + value +
                              ") differs from the first (" + std::to_string(*width) + "x" + std::to_string(*height) +
                              ")");
-        *width = int(*a);
-        *height = int(*b);
+        *width = size->first;
+        *height = size->second;
     }
 }
 

@@ -131,13 +131,11 @@ int cmd_build(int argc, char **argv)
         throw UsageError("option --r0: must be > 0 pixels");
     if (a.has("image-size")) {
         const std::string s = a.str("image-size");
-        const size_t x = s.find('x');
-        const auto w = cli::parse_real(s.substr(0, x)),
-                   h = x == std::string::npos ? std::nullopt : cli::parse_real(s.substr(x + 1));
-        if (!w || !h || *w <= 0 || *h <= 0)
+        const auto size = cli::parse_size(s); // the same rule as every --image-size and OBS.csv's
+        if (!size)
             throw UsageError("option --image-size: '" + s + "' is not WIDTHxHEIGHT in pixels");
-        opt.image_width = *w;
-        opt.image_height = *h;
+        opt.image_width = size->first;
+        opt.image_height = size->second;
     }
     // Every option is checked before anything is built or written (a bad --symbol or an
     // --emit-c folder that does not exist leaves every previous output alone).
