@@ -118,12 +118,63 @@ double median(std::vector<double> v)
 // below a mislabelled cross or a reflection (tens of px and more).
 constexpr double kConsensusPx = 8;
 
+// True when one homography (the normalised DLT of all the points: Hartley's scaling, the
+// smallest eigenvector of A'A) maps every `obj` point within kConsensusPx of its `img` point.
+bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+{
+    const size_t n = obj.size();
+    auto normaliser = [n](const std::vector<cv::Point2f> &q, double *cx, double *cy) {
+        double mx = 0, my = 0;
+        for (const auto &p : q)
+            mx += p.x, my += p.y;
+        mx /= double(n), my /= double(n);
+        double d = 0;
+        for (const auto &p : q)
+            d += std::hypot(p.x - mx, p.y - my);
+        *cx = mx, *cy = my;
+        return d > 0 ? std::sqrt(2.0) * double(n) / d : 0.0;
+    };
+    double ox, oy, ix, iy;
+    const double so = normaliser(obj, &ox, &oy), si = normaliser(img, &ix, &iy);
+    if (!(so > 0) || !(si > 0) || !std::isfinite(so) || !std::isfinite(si))
+        return false;
+    Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
+    for (size_t i = 0; i < n; i++) {
+        const double X = so * (obj[i].x - ox), Y = so * (obj[i].y - oy);
+        const double u = si * (img[i].x - ix), v = si * (img[i].y - iy);
+        Eigen::Matrix<double, 9, 1> r1, r2;
+        r1 << X, Y, 1, 0, 0, 0, -u * X, -u * Y, -u;
+        r2 << 0, 0, 0, X, Y, 1, -v * X, -v * Y, -v;
+        AtA.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(AtA);
+    if (es.info() != Eigen::Success)
+        return false;
+    const Eigen::Matrix<double, 9, 1> h = es.eigenvectors().col(0); // smallest eigenvalue
+    Eigen::Matrix3d Hn, To, Ti;
+    Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+    To << so, 0, -so * ox, 0, so, -so * oy, 0, 0, 1;
+    Ti << 1 / si, 0, ix, 0, 1 / si, iy, 0, 0, 1;
+    const Eigen::Matrix3d H = Ti * Hn * To;
+    for (size_t i = 0; i < n; i++) {
+        const Eigen::Vector3d q = H * Eigen::Vector3d(obj[i].x, obj[i].y, 1);
+        const double dx = q(0) / q(2) - img[i].x, dy = q(1) / q(2) - img[i].y;
+        if (!(dx * dx + dy * dy <= kConsensusPx * kConsensusPx)) // also false when not finite
+            return false;
+    }
+    return true;
+}
+
 // Per point of image `im`: true when it agrees with a homography of the plane found by
 // RANSAC (planar targets). All true when the image has too few points or RANSAC fails.
 std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
 {
     std::vector<char> keep(obj.size(), 1);
     if (obj.size() < 8)
+        return keep;
+    // The homography of all the points first (normalised DLT): when every point agrees with
+    // it, that is the consensus (the usual case, clean data) and RANSAC's trials are not needed.
+    if (all_agree_with_one_homography(obj, img))
         return keep;
     cv::Mat mask;
     try {
@@ -367,6 +418,13 @@ Parameters robust_first_pass(const Problem &problem, const Parameters &start,
                         least_weight = std::min(least_weight, f);
                         w.images[j].points[i].weight = problem.images[j].points[i].weight * std::max(f, kFloor);
                     }
+                // After the first round (least squares on the consensus) every point within
+                // about 7 robust sigmas and none set aside: the data show no gross blunder (a
+                // least-squares fit of thousands of points leaves nearly all of a blunder in its
+                // own residual), and the closed form is the start (below). The other rounds
+                // would only refine an estimate that is then not used.
+                if (round == 0 && least_weight > 0.1 && !any_set_aside(inlier))
+                    return start;
             }
             // No point was found far out (every point within about 7 robust sigmas, weight
             // > 0.1) and the consensus step set none aside: the data show no gross blunder, and

@@ -207,9 +207,15 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
     const cv::Matx33d K = to_cv(m.camera_matrix);
     const std::vector<double> D = to_vec(m.distortion);
     const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
-    double sum = 0, worst = 0;
-    int n = 0;
-    for (size_t j = 0; j < v.X.size(); j++) {
+    // Per view on every core for a large problem, summed in view order (as one thread does).
+    const size_t m_views = v.X.size();
+    std::vector<double> view_sum(m_views, 0), view_worst(m_views, 0);
+    std::vector<int> view_n(m_views, 0);
+    size_t points = 0;
+    for (const auto &X : v.X)
+        points += X.size();
+    const unsigned cores = std::thread::hardware_concurrency();
+    cli::parallel_for(m_views, points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u)), [&](size_t j) {
         const zc_pose pose = to_zc(params.poses[j]);
         std::vector<cv::Point2d> proj;
         cv::Vec3d rv(m.rvecs[j](0), m.rvecs[j](1), m.rvecs[j](2)), tv(m.tvecs[j](0), m.tvecs[j](1), m.tvecs[j](2));
@@ -219,10 +225,17 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
             if (zc_project(&in, &pose, X, &x, &y) != ZC_OK)
                 continue;
             const double e = cv::norm(proj[k] - cv::Point2d(x, (size.height - 1) - y));
-            sum += e * e;
-            worst = std::max(worst, e);
-            n++;
+            view_sum[j] += e * e;
+            view_worst[j] = std::max(view_worst[j], e);
+            view_n[j]++;
         }
+    });
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (size_t j = 0; j < m_views; j++) {
+        sum += view_sum[j];
+        worst = std::max(worst, view_worst[j]);
+        n += view_n[j];
     }
     m.vs_zoomcal_rms = n ? std::sqrt(sum / n) : 0;
     m.vs_zoomcal_max = worst;
@@ -338,6 +351,14 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
     for (const auto &X : v.X)
         points += X.size();
     const int jobs = points < 2000 ? 1 : std::max(1, int(std::min(std::thread::hardware_concurrency(), 8u)));
+    // Converged, as zoomcal's adjustment (Options::sigma_tolerance), once a step lowers the cost
+    // by less than 1e-6 sigma0^2: a Gauss-Newton step's gain is d'N d, so every parameter then
+    // moved by less than 1e-3 of its standard deviation, and further steps change nothing a
+    // user could measure. (Or by 1e-14 of the cost, double precision, on exact data.)
+    int free_params = 6 * int(m_views);
+    for (int k = 0; k < NI; k++)
+        free_params += !fixed[k];
+    const double redundancy = std::max(1.0, 2.0 * double(points) - free_params);
     static_assert(sizeof(cv::Point3d) == 3 * sizeof(double), "cv::Point3d is x, y, z");
     static_assert(sizeof(cv::Point2d) == 2 * sizeof(double), "cv::Point2d is x, y");
     // The residuals (projection - observed) of view j at (p, ps) into uv (2n); with `jac`, its
@@ -437,7 +458,7 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
                 cost = c2;
                 lambda = std::max(lambda / 10, 1e-12);
                 accepted = true;
-                if (gain <= 1e-14 * cost + 1e-300)
+                if (gain <= 1e-14 * cost + 1e-300 || gain <= 1e-6 * cost / redundancy)
                     it = 1 << 20; // converged
             } else {
                 lambda *= 10;

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "adjust/collinearity.h"
+#include "cli/parallel.h"
 
 namespace zc::adjust {
 
@@ -21,7 +23,12 @@ std::vector<std::vector<double>> normalised_residuals(const Problem &problem, co
     if (v)
         v->assign(problem.images.size(), {});
     const zc_intrinsics in = to_zc(p.intrinsics, problem.r0);
-    for (size_t j = 0; j < problem.images.size(); j++) {
+    size_t points = 0;
+    for (const auto &im : problem.images)
+        points += im.points.size();
+    const unsigned cores = std::thread::hardware_concurrency();
+    // Each image on every core for a large problem, stored by index (the same as one thread's).
+    cli::parallel_for(problem.images.size(), points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u)), [&](size_t j) {
         PoseFrame frame;
         const bool ok = make_pose_frame(p.poses[j], &frame) == ZC_OK;
         for (const auto &pt : problem.images[j].points) {
@@ -32,7 +39,7 @@ std::vector<std::vector<double>> normalised_residuals(const Problem &problem, co
             if (v)
                 (*v)[j].push_back(r);
         }
-    }
+    });
     return e;
 }
 
@@ -88,17 +95,37 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
     // has a gross blunder at full weight.
     if (p.poses.size() != problem.images.size() || !reweight())
         return adjust_with_data_snooping(problem, initial, options, snooping);
+    // Iteratively reweighted: the first round adjusts to convergence, each later one takes one
+    // Gauss-Newton step at the new weights (the fixed point is the same). The rounds end when a
+    // reweighting moves the estimate by less than the adjustment's convergence tolerance
+    // (Options::sigma_tolerance of every standard deviation): the weights have settled. The
+    // estimate only starts the least squares below and sorts out the gross points (20 robust
+    // sigmas), neither of which a further refinement would change.
     for (int round = 0; round < 8; round++) {
+        bool settled = false;
         try {
             // The first round checks the problem; the others adjust the same points reweighted.
-            Result r = round == 0 ? adjust(w, p, ro) : adjust_known_ids(w, p, ro);
+            Options rr = ro;
+            if (round > 0)
+                rr.max_iterations = 1;
+            Result r = round == 0 ? adjust(w, p, rr) : adjust_known_ids(w, p, rr);
             if (!r.parameters.intrinsics.allFinite())
                 break;
             p = r.parameters;
+            settled = round > 0 && r.converged && r.iterations == 1;
         } catch (const InputError &) {
             break; // not separable at these weights, a point behind the camera: keep the last estimate
         }
-        if (!reweight())
+        if (!reweight() || settled)
+            break;
+        // Every point within half the gross limit: no point is a gross blunder at this estimate,
+        // and the reweighting (which only lowers the weights of the largest residuals, all
+        // moderate here) would not make one; the data snooping that follows tests every point.
+        bool moderate = true;
+        for (const auto &im : e)
+            for (double x : im)
+                moderate = moderate && x <= 0.5 * kGross * s;
+        if (moderate)
             break;
     }
     e = normalised_residuals(problem, p);

@@ -1,5 +1,6 @@
 #include "cli/args.h"
 
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -129,6 +130,21 @@ std::vector<double> Args::reals(const std::string &name) const
 
 std::optional<double> parse_real(const std::string &text)
 {
+    // Fast path (OBS.csv has tens of thousands of numbers): std::from_chars, without a copy
+    // or the locale. It takes the value only when it is a normal double read from the whole
+    // trimmed text, where it equals strtod's (both round correctly); everything else (a sign
+    // '+', hex, zero, subnormals, overflow, junk) goes through strtod's rules below.
+    {
+        const char *b = text.data(), *e = b + text.size();
+        while (b < e && (*b == ' ' || *b == '\t' || *b == '\r'))
+            b++;
+        while (e > b && (e[-1] == ' ' || e[-1] == '\t' || e[-1] == '\r'))
+            e--;
+        double v = 0;
+        const auto r = std::from_chars(b, e, v);
+        if (b < e && r.ec == std::errc() && r.ptr == e && std::isnormal(v))
+            return v;
+    }
     std::string t = trim(text);
     if (t.empty())
         return std::nullopt;

@@ -14,14 +14,14 @@ namespace {
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
 
-std::string trim_blanks(const std::string &s)
+std::string trim_blanks(std::string_view s)
 {
     size_t b = 0, e = s.size();
     while (b < e && blank(s[b]))
         b++;
     while (e > b && blank(s[e - 1]))
         e--;
-    return s.substr(b, e - b);
+    return std::string(s.substr(b, e - b));
 }
 
 } // namespace
@@ -62,6 +62,10 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
         }
         CsvRecord rec;
         rec.line = line;
+        if (!doc.records.empty()) { // most records have the previous one's number of fields
+            rec.fields.reserve(doc.records.back().fields.size());
+            rec.columns.reserve(doc.records.back().fields.size());
+        }
         const size_t rec_start = i;
         bool all_blank = true;
         for (;;) { // one field per pass
@@ -116,7 +120,7 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
                         throw InputError(csv_position(source, line, col(e)) + ": NUL byte (binary data?)");
                     e++;
                 }
-                value = trim_blanks(std::string(text.substr(i, e - i)));
+                value = trim_blanks(text.substr(i, e - i));
                 if (!value.empty())
                     all_blank = false;
                 j = e;

@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <set>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 
 #include "cli/args.h"
@@ -50,8 +51,8 @@ ObservationSet parse_observation_set(const std::string &text, const std::string 
                              head.fields[c] + "', expected '" + kColumns[c] + "'");
     std::vector<Observation> &out = set.observations;
     out.reserve(doc.records.size() - 1);
-    std::set<std::pair<std::string, std::string>> seen;
-    std::set<std::string> images;
+    // Point ids per image (hash sets: tens of thousands of observations).
+    std::unordered_map<std::string, std::unordered_set<std::string>> seen;
     for (size_t r = 1; r < doc.records.size(); r++) {
         const io::CsvRecord &rec = doc.records[r];
         const auto &fields = rec.fields;
@@ -86,12 +87,13 @@ ObservationSet parse_observation_set(const std::string &text, const std::string 
                                                             "(sigma must be in about [1e-150, 1e150])")));
             o.sigma = *v;
         }
-        if (!seen.insert({o.image, o.point}).second)
-            throw InputError(pos(source, rec, 1) + ": point '" + o.point + "' appears twice in image '" + o.image +
-                             "'");
-        if (images.insert(o.image).second && images.size() > lim.max_images)
+        auto &ids = seen[o.image];
+        if (ids.empty() && seen.size() > lim.max_images)
             throw InputError(pos(source, rec, 0) + ": more than the limit of " + std::to_string(lim.max_images) +
                              " images (raise it with --max-images)");
+        if (!ids.insert(o.point).second)
+            throw InputError(pos(source, rec, 1) + ": point '" + o.point + "' appears twice in image '" + o.image +
+                             "'");
         out.push_back(std::move(o));
     }
     return set;

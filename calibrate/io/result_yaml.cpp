@@ -3,9 +3,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <thread>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "cli/parallel.h"
 #include "io/output_file.h"
 #include "zoomcal/zoomcal.h"
 
@@ -162,11 +164,18 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
     size_t points = 0;
     for (const auto &im : rep.problem.images)
         points += im.points.size();
-    out.reserve(out.size() + 270 * points + 64);
     out += "residuals:\n";
-    std::string map_text, id;
-    map_text.reserve(512);
-    for (size_t j = 0; j < rep.problem.images.size(); j++)
+    // Each image's entries on every core (tens of thousands of numbers to format), appended
+    // in image order: the same bytes as one thread's.
+    const size_t m = rep.problem.images.size();
+    std::vector<std::string> chunk(m);
+    const unsigned cores = std::thread::hardware_concurrency();
+    const int jobs = points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u));
+    cli::parallel_for(m, jobs, [&](size_t j) {
+        std::string &text = chunk[j];
+        text.reserve(270 * rep.problem.images[j].points.size());
+        std::string map_text, id, value;
+        map_text.reserve(512);
         for (size_t k = 0; k < rep.problem.images[j].points.size(); k++) {
             const auto &pt = rep.problem.images[j].points[k];
             const auto &ps = st.points[j][k];
@@ -178,7 +187,6 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
             };
             // The residuals, redundancy numbers and w are written in single precision (as
             // cv::FileStorage writes a float: its value as a double).
-            std::string value;
             auto single = [&](const char *key, size_t key_len, double x) {
                 value.clear();
                 real_text(double(float(x)), value);
@@ -196,8 +204,17 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
             single("w_x", 3, ps.w_test(0));
             single("w_y", 3, ps.w_test(1));
             map.end();
-            out += map_text;
+            text += map_text;
         }
+    });
+    size_t bytes = 0;
+    for (const auto &c : chunk)
+        bytes += c.size();
+    out.reserve(out.size() + bytes + 64);
+    for (auto &c : chunk) {
+        out += c;
+        std::string().swap(c);
+    }
     if (points == 0)
         out += "   []\n";
 }
