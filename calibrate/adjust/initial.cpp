@@ -1,4 +1,5 @@
 #include "adjust/initial.h"
+#include "linalg/dense.h"
 #include "adjust/collinearity.h"
 #include "cli/args.h"
 #include "cli/parallel.h"
@@ -53,9 +54,10 @@ PlaneFit fit_plane(const Eigen::MatrixXd &pts)
     PlaneFit f;
     f.centroid = pts.colwise().mean().transpose();
     Eigen::MatrixXd c = pts.rowwise() - f.centroid.transpose();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(c, Eigen::ComputeFullV);
-    f.basis = svd.matrixV().transpose();
-    const auto &s = svd.singularValues();
+    Eigen::VectorXd s;
+    Eigen::MatrixXd V;
+    linalg::singular_values_and_v(c, &s, &V);
+    f.basis = V.transpose();
     f.flatness = s(0) > 0 ? s(2) / s(0) : 1;
     return f;
 }
@@ -91,11 +93,12 @@ bool dlt(const std::vector<Eigen::Vector3d> &X, const std::vector<cv::Point2d> &
         A.row(2 * i) << Xh.transpose(), Eigen::RowVector4d::Zero(), -x * Xh.transpose();
         A.row(2 * i + 1) << Eigen::RowVector4d::Zero(), Xh.transpose(), -y * Xh.transpose();
     }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-    const auto &s = svd.singularValues();
+    Eigen::VectorXd s;
+    Eigen::MatrixXd V;
+    linalg::singular_values_and_v(A, &s, &V);
     if (!(s(10) > 1e-8 * s(0)))
         return false; // a one-parameter family: coplanar or too few independent points
-    Eigen::VectorXd p = svd.matrixV().col(11);
+    Eigen::VectorXd p = V.col(11);
     Eigen::Matrix<double, 3, 4> Pn;
     Pn << p.segment<4>(0).transpose(), p.segment<4>(4).transpose(), p.segment<4>(8).transpose();
     Eigen::Matrix3d Tu;

@@ -1,4 +1,5 @@
 #include "adjust/opencv_export.h"
+#include "linalg/dense.h"
 
 #include <cfloat>
 #include <cmath>
@@ -40,7 +41,7 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
                 fy * yn * r2 * r2 * r2;
             b(2 * k + 1) = v - cy - fy * yn;
         }
-    m.distortion = A.colPivHouseholderQr().solve(b);
+    m.distortion = linalg::least_squares(A, b);
     if (!m.distortion.allFinite())
         throw InputError("OpenCV export: the distortion fit is not finite");
     Eigen::VectorXd res = A * m.distortion - b;
@@ -278,7 +279,7 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
         bx(long(k)) = cv_rays[k].x;
         by(long(k)) = cv_rays[k].y;
     }
-    const Eigen::Vector2d sx = Ax.colPivHouseholderQr().solve(bx), sy = Ay.colPivHouseholderQr().solve(by);
+    const Eigen::Vector2d sx = linalg::least_squares(Ax, bx), sy = linalg::least_squares(Ay, by);
     const Eigen::VectorXd ex = (Ax * sx - bx) * m.camera_matrix(0, 0), ey = (Ay * sy - by) * m.camera_matrix(1, 1);
     sum = worst = 0;
     for (size_t k = 0; k < n_r; k++) {

@@ -1,4 +1,5 @@
 #include "export/read_initial.h"
+#include "linalg/dense.h"
 #include "io/yaml_read.h"
 
 #include <cmath>
@@ -122,7 +123,7 @@ adjust::Intrinsics initial_intrinsics(const InitialCamera &cam, adjust::ImageSiz
         b(2 * long(k)) = x - xi;
         b(2 * long(k) + 1) = y - yi;
     }
-    const Eigen::VectorXd s = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd s = linalg::least_squares(A, b);
     if (!s.allFinite())
         throw InputError("--initial: the distortion conversion is not finite");
     p(A1) = s(0);

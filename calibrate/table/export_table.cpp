@@ -1,5 +1,6 @@
 // `zoomcal table export --format ulens|lensfun` (export_table.h; formats in docs/ulens.md).
 #include "table/export_table.h"
+#include "linalg/dense.h"
 #include "table/opencv_channels.h"
 
 #include <algorithm>
@@ -187,7 +188,7 @@ TermFit fit_terms(lfDistortionModel model, const zc_intrinsics &in, double crop,
                 J.block<2, 1>(long(2 * i), nt + s) = -(oa - ob) / (2 * h);
             }
         }
-        const Eigen::VectorXd d = J.colPivHouseholderQr().solve(-r);
+        const Eigen::VectorXd d = linalg::least_squares(J, -r);
         th += d;
         if (!th.allFinite())
             return fit;
@@ -218,7 +219,7 @@ Eigen::Vector2d lensfun_pixel_centre(double crop, double focal, int width, int h
         A.row(long(i)) << -d.y(), d.x();
         b(long(i)) = d.x() * q[i].y() - d.y() * q[i].x();
     }
-    return A.colPivHouseholderQr().solve(b);
+    return linalg::least_squares(A, b);
 }
 
 // The lens centre shift (lensfun's relative units) that centres its distortion on `pixel`:
@@ -234,7 +235,7 @@ Eigen::Vector2d lensfun_centre_for(double crop, double focal, int width, int hei
         Eigen::Matrix2d M;
         M.col(0) = (lensfun_pixel_centre(crop, focal, width, height, rel + Eigen::Vector2d(h, 0)) - c0) / h;
         M.col(1) = (lensfun_pixel_centre(crop, focal, width, height, rel + Eigen::Vector2d(0, h)) - c0) / h;
-        rel += M.colPivHouseholderQr().solve(pixel - c0);
+        rel += M.inverse() * (pixel - c0); // 2 x 2: the closed-form inverse
     }
     return rel;
 }
@@ -342,7 +343,7 @@ OpencvModel opencv_from_zoomcal(const zc_intrinsics &in, int width, int height)
         b(rx) = g[i].x() - cx;
         b(ry) = g[i].y() - cy;
     }
-    const Eigen::VectorXd beta = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd beta = linalg::least_squares(A, b);
     const Eigen::VectorXd res = A * beta - b;
     OpencvModel m;
     const double s = beta(0);
@@ -516,7 +517,7 @@ void lensfun_residual(const std::string &xml, const std::string &maker, const st
         b(long(2 * i)) = q[i].x();
         b(long(2 * i + 1)) = q[i].y();
     }
-    const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd x = linalg::least_squares(A, b);
     const Eigen::VectorXd r = A * x - b;
     double ss = 0, mx = 0;
     for (size_t i = 0; i < q.size(); i++) {

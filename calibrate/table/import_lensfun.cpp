@@ -1,4 +1,5 @@
 #include "table/import_lensfun.h"
+#include "linalg/dense.h"
 
 #include <algorithm>
 #include <cctype>
@@ -81,7 +82,7 @@ LensfunRow fit(const lfLens *lens, double focal, double crop, int width, int hei
         A(long(n), 3) = ro[n] * (q * q * q - 1);
         b(long(n)) = ro[n];
     }
-    const Eigen::VectorXd x = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd x = linalg::least_squares(A, b);
     const Eigen::VectorXd r = A * x - b;
     row.scale = x(0);
     row.a1 = x(1);

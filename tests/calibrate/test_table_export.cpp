@@ -11,6 +11,7 @@
 #include <lensfun/lensfun.h>
 
 #include "cli/command.h"
+#include "linalg/dense.h"
 #include "table/builder.h"
 #include "table/export_table.h"
 #include "table/grid.h"
@@ -85,7 +86,7 @@ double worst_distance(const lfLens *lens, double crop, double focal, const zc_in
         b(long(2 * k)) = q[k].x();
         b(long(2 * k + 1)) = q[k].y();
     }
-    const Eigen::VectorXd r = A * A.colPivHouseholderQr().solve(b) - b;
+    const Eigen::VectorXd r = A * zc::linalg::least_squares(A, b) - b;
     double worst = 0;
     for (size_t k = 0; k < q.size(); k++)
         worst = std::max(worst, std::hypot(r(long(2 * k)), r(long(2 * k + 1))));

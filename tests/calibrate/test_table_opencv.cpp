@@ -24,6 +24,7 @@
 #include <Eigen/Dense>
 
 #include "cli/command.h"
+#include "linalg/dense.h"
 #include "table/builder.h"
 #include "table/export_table.h"
 #include "table/grid.h"
@@ -92,7 +93,7 @@ OpencvModel fitted(const zc_intrinsics &in, unsigned seed)
             A.row(row) *= fy;
             b(row++) = ((H - 1) - (y + noise())) - cy;
         }
-    const Eigen::VectorXd beta = A.colPivHouseholderQr().solve(b);
+    const Eigen::VectorXd beta = zc::linalg::least_squares(A, b);
     OpencvModel m;
     m.fx = beta(0) * fx, m.fy = beta(0) * fy, m.cx = cx, m.cy = cy;
     m.k1 = beta(1) / beta(0), m.k2 = beta(2) / beta(0), m.k3 = beta(3) / beta(0);
