@@ -6,7 +6,10 @@
 //
 // So, before the least squares:
 //   1. a robust pass: iteratively reweighted adjustments (Cauchy weights on each point's
-//      normalised residual, scale from the median) over the caller's free parameters;
+//      normalised residual, scale from the median) over the caller's free parameters: the
+//      first to convergence, then one Gauss-Newton step per reweighting, at most 8 rounds,
+//      ending once a reweighting moves the estimate by less than 1e-3 of its sigmas or every
+//      point is within half the gross limit (nothing left for step 2 to find);
 //   2. points whose normalised residual there exceeds kGross = 20 robust sigmas (a normal error
 //      does so with probability 1e-87; real model errors of a few sigma stay far below) are
 //      set aside, at most SnoopingOptions::max_fraction of them and never below
