@@ -202,6 +202,7 @@ std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const 
 // of the consensus step (the others start with a negligible weight).
 Parameters robust_first_pass(const Problem &problem, const Parameters &start,
                              const std::vector<std::vector<char>> &inlier);
+bool any_set_aside(const std::vector<std::vector<char>> &inlier);
 
 } // namespace
 
@@ -237,7 +238,8 @@ Parameters initial_values(const Problem &problem, ImageSize size)
     std::vector<std::vector<char>> inlier(m);
     for (size_t j = 0; j < m; j++)
         inlier[j].assign(problem.images[j].points.size(), 1);
-    if (target_is_planar(problem)) {
+    const bool planar = target_is_planar(problem);
+    if (planar) {
         PlaneFit plane = fit_plane(pts);
         std::vector<std::vector<cv::Point3f>> obj(m);
         std::vector<std::vector<cv::Point2f>> img(m);
@@ -344,6 +346,11 @@ Parameters initial_values(const Problem &problem, ImageSize size)
             throw InputError(src(problem) + ": image '" + im.name + "': initial rotation not finite");
         p.poses[j] << T(0), T(1), T(2), a, b, g;
     });
+    // A planar target whose every point agrees with its image's homography (the consensus set
+    // none aside) has no gross blunder in the closed form, which is then the start (as the
+    // robust pass would conclude); the robust pass of adjust_robustly() still follows.
+    if (planar && !any_set_aside(inlier))
+        return p;
     return robust_first_pass(problem, p, inlier);
 }
 

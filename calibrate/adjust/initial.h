@@ -10,11 +10,14 @@
 //   - then each pose by cv::solvePnP (SQPnP) with those intrinsics and no distortion.
 // Robust start (so that one or a few gross blunders, a mislabelled cross or a reflection,
 // cannot capture the initial values): on a planar target each image's points are first
-// checked against a RANSAC homography (8 px consensus), and only the consensus enters the
-// focal length and the poses; then a first pass of iteratively reweighted adjustments with
-// Cauchy weights (focal lengths and principal point free, distortion held at zero) moves
-// the estimate to the minimum of the clean points, with the blunders down-weighted to
-// nothing. The least squares with data snooping that follows (every caller: calibrate,
+// checked against one homography of all its points (normalised DLT) and, where some point
+// is more than 8 px from it, a RANSAC homography (8 px consensus), and only the consensus
+// enters the focal length and the poses; then, unless the target is planar and the
+// consensus set no point aside (the closed form is then clean and is the start), a first
+// pass of iteratively reweighted adjustments with Cauchy weights (focal lengths and
+// principal point free, distortion held at zero) moves the estimate to the minimum of the
+// clean points, with the blunders down-weighted to nothing; it ends after its first
+// (least-squares) round when that shows no point beyond about 7 robust sigmas. The least squares with data snooping that follows (every caller: calibrate,
 // grid, principal-point) then starts inside its basin and finds the blunders as the
 // largest normalised residuals.
 // Distortion starts at zero. OpenCV works top-left/y-down/looking along +z; the conversion is
