@@ -54,8 +54,10 @@ DEPS := deps-build
 DEPS_ALL := deps
 endif
 
-# `make test` (and bench) run in parallel by default: with no -j given, this many jobs.
-JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+# `make test` (and demo) run in parallel by default: with no -j given, this many jobs, one more
+# than the cores: several test programs wait on timeouts and pseudo-terminals for seconds with
+# the processor idle (a slow camera's reply), and a compile then takes the core.
+JOBS ?= $(shell echo $$(( $$(nproc 2>/dev/null || echo 1) + 1 )))
 
 # -g1: line tables (what backtraces and sanitizer reports print) without the full debug info,
 # which cost a quarter of every C++ compile. The sanitized build is compiled with -Og: ASan+UBSan
@@ -126,14 +128,20 @@ TEST_FW_SRCS := $(wildcard tests/firmware_tools/test_*.c)
 TEST_CAL_SRCS := $(wildcard tests/calibrate/test_*.cpp)
 TEST_LIB_BINS := $(TEST_LIB_SRCS:%.c=$(BUILD)/%)
 TEST_FW_BINS := $(TEST_FW_SRCS:%.c=$(BUILD)/%)
-TEST_CAL_BINS := $(TEST_CAL_SRCS:%.cpp=$(BUILD)/%)
+# The longest programs (a minute or more under the sanitizers) first, so that none of them is
+# started last and runs alone at the end of `make test`.
+TEST_CAL_FIRST := test_detect test_jitter test_zoom_grid test_crossfit test_adjust_tele test_adjust_robust \
+	test_export_snooping test_detect_real test_simulate
+TEST_CAL_ALL := $(TEST_CAL_SRCS:%.cpp=$(BUILD)/%)
+TEST_CAL_SLOW := $(foreach t,$(TEST_CAL_FIRST),$(filter %/$(t),$(TEST_CAL_ALL)))
+TEST_CAL_BINS := $(TEST_CAL_SLOW) $(filter-out $(TEST_CAL_SLOW),$(TEST_CAL_ALL))
 
 FUZZ_SRCS := $(wildcard tests/fuzz/fuzz_*.c tests/fuzz/fuzz_*.cpp)
 FUZZ_NAMES := $(basename $(notdir $(FUZZ_SRCS)))
 FUZZ_REPLAY_BINS := $(FUZZ_NAMES:%=$(BUILD)/fuzz-replay/%)
 
 # Parts append to these in their .mk files.
-TEST_BINS := $(TEST_LIB_BINS) $(TEST_FW_BINS) $(TEST_CAL_BINS) $(FUZZ_REPLAY_BINS)
+TEST_BINS := $(TEST_CAL_BINS) $(TEST_LIB_BINS) $(TEST_FW_BINS) $(FUZZ_REPLAY_BINS)
 TEST_EXTRA :=
 ALL_EXTRA :=
 BENCH_EXTRA :=
@@ -246,7 +254,7 @@ $(BUILD)/obj/tests/fuzz/replay_main.o: tests/fuzz/replay_main.c | $(DEPS)
 
 # `make test`: both variants (plain, and ASan+UBSan in build/san) built and run at the same time,
 # every test program a make job of its own (`<binary>.ran`), so tests start as soon as they are
-# built and the cores stay busy. Without -j on the command line, JOBS jobs (all cores); each
+# built and the cores stay busy. Without -j on the command line, JOBS jobs (cores + 1); each
 # test's output is printed as one block when it ends (scripts/run-test.sh), then a summary; -k: a
 # failing check does not stop the others.
 test: | $(DEPS_ALL)

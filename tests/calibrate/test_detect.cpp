@@ -66,11 +66,11 @@ static void grid_identified_from_centre_dot(void **)
 // counted. Measured 100 % (f 700) and 99.99 % (f 900) over 60 poses each in bench_detect's
 // sweep; the bound 99 % is the issue's. Faces seen beyond ~68 degrees (cells under ~7 px
 // across at this scale) are reported in bench_detect, not claimed here.
-// Under AddressSanitizer (make test's second build, about 3x slower here) 8 poses per zoom
-// setting: the sanitizers look for memory and undefined-behaviour errors, which every pose
-// exercises alike; the 50-pose measure itself is asserted by the plain build.
+// Under AddressSanitizer (make test's second build, seconds an image against 0.5 s plain) 4 poses
+// per zoom setting: the sanitizers look for memory and undefined-behaviour errors, which every
+// pose exercises alike; the 50-pose measure itself is asserted by the plain build.
 #if defined(__SANITIZE_ADDRESS__)
-static const int kCubePoses = 8;
+static const int kCubePoses = 4;
 #else
 static const int kCubePoses = 25;
 #endif
