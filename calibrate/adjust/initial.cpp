@@ -122,7 +122,8 @@ double median(std::vector<double> v)
 constexpr double kConsensusPx = 8;
 
 // True when one homography (the normalised DLT of all the points: Hartley's scaling, the
-// smallest eigenvector of A'A) maps every `obj` point within kConsensusPx of its `img` point.
+// right singular vector of A's smallest singular value) maps every `obj` point within
+// kConsensusPx of its `img` point.
 bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
 {
     const size_t n = obj.size();
@@ -141,19 +142,16 @@ bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const st
     const double so = normaliser(obj, &ox, &oy), si = normaliser(img, &ix, &iy);
     if (!(so > 0) || !(si > 0) || !std::isfinite(so) || !std::isfinite(si))
         return false;
-    Eigen::Matrix<double, 9, 9> AtA = Eigen::Matrix<double, 9, 9>::Zero();
+    Eigen::MatrixXd A(2 * n, 9);
     for (size_t i = 0; i < n; i++) {
         const double X = so * (obj[i].x - ox), Y = so * (obj[i].y - oy);
         const double u = si * (img[i].x - ix), v = si * (img[i].y - iy);
-        Eigen::Matrix<double, 9, 1> r1, r2;
-        r1 << X, Y, 1, 0, 0, 0, -u * X, -u * Y, -u;
-        r2 << 0, 0, 0, X, Y, 1, -v * X, -v * Y, -v;
-        AtA.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
+        A.row(long(2 * i)) << X, Y, 1, 0, 0, 0, -u * X, -u * Y, -u;
+        A.row(long(2 * i + 1)) << 0, 0, 0, X, Y, 1, -v * X, -v * Y, -v;
     }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(AtA);
-    if (es.info() != Eigen::Success)
-        return false;
-    const Eigen::Matrix<double, 9, 1> h = es.eigenvectors().col(0); // smallest eigenvalue
+    Eigen::MatrixXd V;
+    linalg::singular_values_and_v(A, nullptr, &V);
+    const Eigen::VectorXd h = V.col(8); // the smallest singular value's
     Eigen::Matrix3d Hn, To, Ti;
     Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
     To << so, 0, -so * ox, 0, so, -so * oy, 0, 0, 1;

@@ -120,6 +120,29 @@ void bracketed_ids_read_back(void **state)
         assert_string_equal(std::string(res[int(k)]["point"]).c_str(), ids[k].c_str());
 }
 
+// The same names where RESULT.yaml goes through cv::FileStorage: the source, an image name, a
+// removed blunder's id and a warning. Before, such a name made the write throw after the
+// whole adjustment (the result lost); now each is written quoted and reads back as it was.
+void bracketed_names_elsewhere_read_back(void **state)
+{
+    (void)state;
+    CalibrationReport rep = report({"a"});
+    rep.source = "[obs].csv";
+    rep.problem.images[0].name = "{img}";
+    RemovedPoint b;
+    b.image = "{img}";
+    b.point = "[7";
+    b.line = 9;
+    rep.removed.push_back(b);
+    rep.warnings.push_back("]odd");
+    cv::FileStorage in(format_result_yaml(rep), cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    assert_string_equal(std::string(in["source"]).c_str(), "[obs].csv");
+    assert_string_equal(std::string(in["images"][0]["name"]).c_str(), "{img}");
+    assert_string_equal(std::string(in["removed_blunders"][0]["point"]).c_str(), "[7");
+    assert_int_equal(int(in["removed_blunders"][0]["image"]), 0);
+    assert_string_equal(std::string(in["warnings"][0]).c_str(), "]odd");
+}
+
 void no_points_is_an_empty_sequence(void **state)
 {
     (void)state;
@@ -139,6 +162,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(residuals_are_cv_file_storage_text),
         cmocka_unit_test(bracketed_ids_read_back),
+        cmocka_unit_test(bracketed_names_elsewhere_read_back),
         cmocka_unit_test(no_points_is_an_empty_sequence),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
