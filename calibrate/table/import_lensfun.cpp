@@ -164,11 +164,13 @@ LensfunImport import_lensfun(const std::string &maker, const std::string &model,
     }
     std::ostringstream o;
     o.precision(12);
-    o << "# zoomcal table import-lensfun: " << out.maker << " / " << out.model << "\n"
+    // The image size first, as `zoomcal grid` writes it: `table build` takes it from here.
+    o << "# image_size: " << width << "x" << height << "\n"
+      << "# zoomcal table import-lensfun: " << out.maker << " / " << out.model << "\n"
       << "# image " << width << " x " << height << " px, crop factor " << out.crop << ", r0 "
       << out.r0 << " px; zoom = focal length (mm), one focus node\n"
       << "# build: zoomcal table build --grid THIS.csv --zoom-axis focal --r0 " << out.r0
-      << " --image-size " << width << "x" << height << " -o TABLE.zct\n"
+      << " -o TABLE.zct\n"
       << "# fit residual (px) and ideal-image scale s (fx = s * lensfun's) per focal length:\n";
     for (const LensfunRow &r : out.rows)
         o << "#   " << r.focal_mm << " mm: rms " << r.rms_px << ", max " << r.max_px << ", s "

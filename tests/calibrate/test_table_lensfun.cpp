@@ -106,7 +106,11 @@ static void fitted_model_matches_lensfuns_own_map(void **state)
     }
     lf_free(found);
     // Its GRID.csv builds a table over focal length that reproduces the rows.
-    const Grid g = to_grid(parse_grid_csv(im.grid_csv, "lensfun.csv"));
+    const GridCsv parsed = parse_grid_csv(im.grid_csv, "lensfun.csv");
+    // The image size travels in the file, as `zoomcal grid` writes it.
+    assert_int_equal(parsed.image_width, W);
+    assert_int_equal(parsed.image_height, H);
+    const Grid g = to_grid(parsed);
     BuildOptions opt;
     opt.zoom_is_focal = true;
     opt.r0 = im.r0;
