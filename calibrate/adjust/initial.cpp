@@ -324,10 +324,22 @@ Parameters initial_values(const Problem &problem, ImageSize size)
             }
         cv::Vec3d rvec, tvec;
         bool ok = false;
-        try {
-            ok = cv::solvePnP(X, u, K, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
-        } catch (const cv::Exception &) {
-            ok = false;
+        // A planar target: IPPE (the analytic pose of a plane, the better of its two solutions),
+        // a tenth of SQPnP's time; SQPnP (globally optimal for any shape) where IPPE fails.
+        if (planar && X.size() >= 4) {
+            try {
+                ok = cv::solvePnP(X, u, K, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE) &&
+                     std::isfinite(rvec[0] + rvec[1] + rvec[2] + tvec[0] + tvec[1] + tvec[2]) && tvec[2] > 0;
+            } catch (const cv::Exception &) {
+                ok = false;
+            }
+        }
+        if (!ok) {
+            try {
+                ok = cv::solvePnP(X, u, K, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_SQPNP);
+            } catch (const cv::Exception &) {
+                ok = false;
+            }
         }
         if (!ok)
             throw InputError(src(problem) + ": image '" + im.name + "': no initial pose (solvePnP failed)");

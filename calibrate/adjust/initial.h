@@ -7,7 +7,8 @@
 //   - otherwise: a DLT per image with at least 6 non-coplanar points (11-parameter projective
 //     camera, Hartley-normalised, solved by SVD), decomposed into K R [I | -T]; the median of
 //     the images' fx, fy, x0, y0;
-//   - then each pose by cv::solvePnP (SQPnP) with those intrinsics and no distortion.
+//   - then each pose by cv::solvePnP with those intrinsics and no distortion: IPPE on a planar
+//     target (analytic), SQPnP otherwise and where IPPE fails.
 // Robust start (so that one or a few gross blunders, a mislabelled cross or a reflection,
 // cannot capture the initial values): on a planar target each image's points are first
 // checked against one homography of all its points (normalised DLT) and, where some point
