@@ -121,12 +121,14 @@ double median(std::vector<double> v)
 // below a mislabelled cross or a reflection (tens of px and more).
 constexpr double kConsensusPx = 8;
 
-// True when one homography (the normalised DLT of all the points: Hartley's scaling, the
-// right singular vector of A's smallest singular value) maps every `obj` point within
-// kConsensusPx of its `img` point.
-bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+// The homography of a plane's points `obj` to their pixels `img` by the normalised DLT
+// (Hartley's scaling; the right singular vector of A's smallest singular value). False when the
+// points give none (fewer than 4, all at one place).
+bool dlt_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img, Eigen::Matrix3d *H)
 {
     const size_t n = obj.size();
+    if (n < 4)
+        return false;
     auto normaliser = [n](const std::vector<cv::Point2f> &q, double *cx, double *cy) {
         double mx = 0, my = 0;
         for (const auto &p : q)
@@ -156,14 +158,59 @@ bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const st
     Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
     To << so, 0, -so * ox, 0, so, -so * oy, 0, 0, 1;
     Ti << 1 / si, 0, ix, 0, 1 / si, iy, 0, 0, 1;
-    const Eigen::Matrix3d H = Ti * Hn * To;
-    for (size_t i = 0; i < n; i++) {
+    *H = Ti * Hn * To;
+    return H->allFinite();
+}
+
+// True when one homography of all the points (dlt_homography) maps every `obj` point within
+// kConsensusPx of its `img` point.
+bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+{
+    Eigen::Matrix3d H;
+    if (!dlt_homography(obj, img, &H))
+        return false;
+    for (size_t i = 0; i < obj.size(); i++) {
         const Eigen::Vector3d q = H * Eigen::Vector3d(obj[i].x, obj[i].y, 1);
         const double dx = q(0) / q(2) - img[i].x, dy = q(1) / q(2) - img[i].y;
         if (!(dx * dx + dy * dy <= kConsensusPx * kConsensusPx)) // also false when not finite
             return false;
     }
     return true;
+}
+
+// The focal length of Zhang's closed form from the homographies of a plane (the vanishing
+// points of its two axes and of its diagonals are orthogonal directions), with the principal
+// point at (cx, cy) and fx = fy, as cv::initCameraMatrix2D with aspect ratio 1 computes it:
+// per view two equations in 1/fx^2, 1/fy^2 from the columns h1, h2 and the diagonals
+// (h1 +- h2) / 2 of T H (T moves the principal point to the origin), each normalised; their
+// least squares; then fx = fy = the mean. False when the views do not determine it.
+bool focal_from_homographies(const std::vector<Eigen::Matrix3d> &Hs, double cx, double cy, double *f)
+{
+    double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0; // normal equations of the 2 unknowns
+    for (const Eigen::Matrix3d &H : Hs) {
+        Eigen::Matrix3d T;
+        T << 1, 0, -cx, 0, 1, -cy, 0, 0, 1;
+        const Eigen::Matrix3d G = T * H;
+        Eigen::Vector3d c[4] = {G.col(0), G.col(1), 0.5 * (G.col(0) + G.col(1)), 0.5 * (G.col(0) - G.col(1))};
+        for (auto &v : c) {
+            const double n = v.norm();
+            if (!(n > 0))
+                return false;
+            v /= n;
+        }
+        for (int e = 0; e < 2; e++) {
+            const Eigen::Vector3d &p = c[2 * e], &q = c[2 * e + 1];
+            const double x = p(0) * q(0), y = p(1) * q(1), rhs = -p(2) * q(2);
+            a11 += x * x, a12 += x * y, a22 += y * y, b1 += x * rhs, b2 += y * rhs;
+        }
+    }
+    const double det = a11 * a22 - a12 * a12;
+    if (!(std::fabs(det) > 1e-12 * (a11 * a22)) || !std::isfinite(det))
+        return false;
+    const double w1 = (a22 * b1 - a12 * b2) / det, w2 = (a11 * b2 - a12 * b1) / det;
+    const double fx = std::sqrt(std::fabs(1 / w1)), fy = std::sqrt(std::fabs(1 / w2));
+    *f = 0.5 * (fx + fy);
+    return std::isfinite(*f) && *f > 0;
 }
 
 // Per point of image `im`: true when it agrees with a homography of the plane found by
@@ -241,6 +288,8 @@ Parameters initial_values(const Problem &problem, ImageSize size)
         PlaneFit plane = fit_plane(pts);
         std::vector<std::vector<cv::Point3f>> obj(m);
         std::vector<std::vector<cv::Point2f>> img(m);
+        std::vector<Eigen::Matrix3d> hom(m);
+        std::vector<char> has_hom(m, 0);
         // Per image, on every core (results stored by index: the same as one thread's).
         cli::parallel_for(m, initial_jobs(problem), [&](size_t j) {
             std::vector<cv::Point2f> plane2, pix;
@@ -253,23 +302,37 @@ Parameters initial_values(const Problem &problem, ImageSize size)
             // The closed form from the consensus of each image only: a gross blunder enters
             // neither the focal length nor the pose.
             inlier[j] = homography_inliers(plane2, pix);
+            std::vector<cv::Point2f> in2;
             for (size_t i = 0; i < plane2.size(); i++)
                 if (inlier[j][i]) {
                     obj[j].emplace_back(plane2[i].x, plane2[i].y, 0.f);
+                    in2.push_back(plane2[i]);
                     img[j].push_back(pix[i]);
                 }
+            has_hom[j] = dlt_homography(in2, img[j], &hom[j]);
         });
-        cv::Mat K;
-        try {
-            K = cv::initCameraMatrix2D(obj, img, cv::Size(size.width, size.height), 1.0);
-        } catch (const cv::Exception &e) {
-            throw InputError(src(problem) + ": no initial focal length from the planar target's homographies (" +
-                             e.msg + ")");
+        // The closed form from the consensus's homographies; cv::initCameraMatrix2D (which
+        // computes and refines every homography again) where some image has none or they do
+        // not determine the focal length.
+        cx = (size.width - 1) * 0.5;
+        cy = (size.height - 1) * 0.5;
+        double f = 0;
+        const bool all_hom = std::all_of(has_hom.begin(), has_hom.end(), [](char c) { return c != 0; });
+        if (all_hom && focal_from_homographies(hom, cx, cy, &f)) {
+            fx = fy = f;
+        } else {
+            cv::Mat K;
+            try {
+                K = cv::initCameraMatrix2D(obj, img, cv::Size(size.width, size.height), 1.0);
+            } catch (const cv::Exception &e) {
+                throw InputError(src(problem) + ": no initial focal length from the planar target's homographies (" +
+                                 e.msg + ")");
+            }
+            fx = K.at<double>(0, 0);
+            fy = K.at<double>(1, 1);
+            cx = K.at<double>(0, 2);
+            cy = K.at<double>(1, 2);
         }
-        fx = K.at<double>(0, 0);
-        fy = K.at<double>(1, 1);
-        cx = K.at<double>(0, 2);
-        cy = K.at<double>(1, 2);
     } else {
         std::vector<double> vfx, vfy, vcx, vcy;
         for (const auto &im : problem.images) {

@@ -1,9 +1,10 @@
 // Initial values for the adjustment without user guesses (the paper took them from vanishing
 // points and zooming; we use the standard closed forms).
 //
-//   - all world points coplanar: Zhang's homography method for the focal length
-//     (cv::initCameraMatrix2D, principal point at the image centre, fx = fy), in the plane's
-//     own 2-D frame;
+//   - all world points coplanar: Zhang's homography method for the focal length (as
+//     cv::initCameraMatrix2D computes it, principal point at the image centre, fx = fy), from
+//     each image's consensus homography (normalised DLT) in the plane's own 2-D frame;
+//     cv::initCameraMatrix2D itself where those do not determine it;
 //   - otherwise: a DLT per image with at least 6 non-coplanar points (11-parameter projective
 //     camera, Hartley-normalised, solved by SVD), decomposed into K R [I | -T]; the median of
 //     the images' fx, fy, x0, y0;
