@@ -10,6 +10,7 @@
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
+#include "io/result_yaml.h"
 
 namespace zc {
 namespace {
@@ -51,11 +52,11 @@ int run(int argc, char **argv)
         cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
         cv::Mat cov = (cv::Mat_<double>(2, 2) << pp.covariance(0, 0), pp.covariance(0, 1), pp.covariance(1, 0),
                        pp.covariance(1, 1));
-        fs << "source" << path << "x0" << pp.xy(0) << "y0" << pp.xy(1) << "sigma_x0" << sx << "sigma_y0" << sy
-           << "covariance" << cov << "sigma0" << pp.sigma0 << "lines" << "[";
+        fs << "source" << file_storage_string(path) << "x0" << pp.xy(0) << "y0" << pp.xy(1) << "sigma_x0" << sx
+           << "sigma_y0" << sy << "covariance" << cov << "sigma0" << pp.sigma0 << "lines" << "[";
         for (const auto &l : pp.lines)
-            fs << "{:" << "point" << l.point << "samples" << l.samples << "extent" << l.extent << "distance"
-               << l.distance << "}";
+            fs << "{:" << "point" << file_storage_string(l.point) << "samples" << l.samples << "extent" << l.extent
+               << "distance" << l.distance << "}";
         fs << "]";
         io::write_file_atomic(out, fs.releaseAndGetString());
         std::fprintf(stderr, "zoomcal principal-point: wrote %s\n", out.c_str());

@@ -1,4 +1,5 @@
 #include "export/camera_export.h"
+#include "io/result_yaml.h"
 #include "io/yaml_read.h"
 
 #include <cctype>
@@ -115,7 +116,7 @@ std::string format_opencv(const CameraExport &c)
 {
     validate(c);
     cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-    fs << "calibration_source" << c.source;
+    fs << "calibration_source" << file_storage_string(c.source);
     fs << "nr_of_frames" << int(c.extrinsics.size());
     fs << "image_width" << c.width << "image_height" << c.height;
     fs << "flags" << c.flags;
@@ -140,7 +141,7 @@ std::string format_opencv(const CameraExport &c)
         fs << "extrinsic_parameters" << ext;
         fs << "view_names" << "[";
         for (const auto &n : c.view_names)
-            fs << n;
+            fs << file_storage_string(n);
         fs << "]";
     }
     return fs.releaseAndGetString();

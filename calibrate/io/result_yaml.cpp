@@ -123,16 +123,6 @@ void string_text(const std::string &s, std::string &out)
         out += '"';
 }
 
-// A string from outside (a file name, an image name, a point id) for cv::FileStorage's
-// operator<<, which takes one that opens with '[', '{', ']' or '}' for the start or end of a
-// structure (and throws, losing the result): in its own quoted text (string_text), which it
-// writes as it is. Other strings come out byte-identical to what it writes itself.
-std::string fs_string(const std::string &s)
-{
-    std::string out;
-    string_text(s, out);
-    return out;
-}
 
 // One flow map of the sequence, as cv::FileStorage lays it out, built in `text` (cleared).
 struct FlowMap {
@@ -232,6 +222,13 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
 
 } // namespace
 
+std::string file_storage_string(const std::string &s)
+{
+    std::string out;
+    string_text(s, out);
+    return out;
+}
+
 void write_result_yaml(const std::string &path, const CalibrationReport &rep)
 {
     io::write_file_atomic(path, format_result_yaml(rep), true);
@@ -243,7 +240,7 @@ std::string format_result_yaml(const CalibrationReport &rep)
     const Result &r = rep.result;
     const Statistics &st = r.statistics;
     fs << "zoomcal_version" << ZOOMCAL_VERSION_STRING;
-    fs << "source" << fs_string(rep.source);
+    fs << "source" << file_storage_string(rep.source);
     fs << "converged" << int(r.converged) << "iterations" << r.iterations;
     fs << "image_width" << rep.size.width << "image_height" << rep.size.height << "image_size_known"
        << int(rep.size_known) << "r0" << rep.problem.r0;
@@ -295,13 +292,13 @@ std::string format_result_yaml(const CalibrationReport &rep)
     fs << "}";
     fs << "warnings" << "[";
     for (const auto &w : rep.warnings)
-        fs << fs_string(w);
+        fs << file_storage_string(w);
     fs << "]";
     fs << "images" << "[";
     for (size_t j = 0; j < rep.problem.images.size(); j++) {
         const Pose &p = r.parameters.poses[j];
         const Pose &s = st.sigma_poses[j];
-        fs << "{" << "name" << fs_string(rep.problem.images[j].name);
+        fs << "{" << "name" << file_storage_string(rep.problem.images[j].name);
         fs << "Tx" << p(TX) << "Ty" << p(TY) << "Tz" << p(TZ);
         fs << "alpha" << to_deg(p(ALPHA)) << "beta" << to_deg(p(BETA)) << "gamma" << to_deg(p(GAMMA));
         fs << "sigma_Tx" << s(TX) << "sigma_Ty" << s(TY) << "sigma_Tz" << s(TZ);
@@ -321,14 +318,14 @@ std::string format_result_yaml(const CalibrationReport &rep)
         for (size_t j = 0; j < rep.problem.images.size() && index < 0; j++)
             if (rep.problem.images[j].name == b.image)
                 index = int(j);
-        fs << "{:" << "image" << index << "point" << fs_string(b.point) << "line" << b.line << "w" << b.w << "vx"
-           << b.residual(0) << "vy" << b.residual(1) << "round" << b.round << "}";
+        fs << "{:" << "image" << index << "point" << file_storage_string(b.point) << "line" << b.line << "w" << b.w
+           << "vx" << b.residual(0) << "vy" << b.residual(1) << "round" << b.round << "}";
     }
     fs << "]";
     if (st.correlation.size() > 0) {
         fs << "parameters" << "[";
         for (const auto &f : st.free)
-            fs << fs_string(parameter_name(rep.problem, f));
+            fs << file_storage_string(parameter_name(rep.problem, f));
         fs << "]" << "correlation" << to_mat(st.correlation);
     }
     const OpenCvModel &cvm = rep.opencv;

@@ -74,4 +74,12 @@ void write_result_yaml(const std::string &path, const CalibrationReport &report)
 // "unconverged" -> RESULT.unconverged.yaml (the extension .yaml/.yml replaced, else appended).
 std::string beside_path(const std::string &path, const std::string &tag);
 
+// A string from outside (a file name, an image name, a point id) for cv::FileStorage's
+// operator<<, which takes one that opens with '[', '{', ']' or '}' for the start or end of a
+// structure and throws (after the whole computation: the result lost). Returns it in the
+// quoted, escaped text FileStorage writes for a string, which it then writes as it is; any
+// other string comes out byte-identical to what FileStorage writes itself. Every writer of
+// outside strings through FileStorage uses it (RESULT.yaml, the exports, PP.yaml).
+std::string file_storage_string(const std::string &s);
+
 } // namespace zc

@@ -143,6 +143,30 @@ void bracketed_names_elsewhere_read_back(void **state)
     assert_string_equal(std::string(in["warnings"][0]).c_str(), "]odd");
 }
 
+// The helper the other FileStorage writers use (the OpenCV and ROS exports' source and view
+// names, PP.yaml's source and line ids): any name goes in, the same name reads back.
+void file_storage_string_round_trips(void **state)
+{
+    (void)state;
+    std::vector<std::string> names = kIds;
+    for (const char *b : {"[c]", "{d}", "]e", "}f", "[", "{", "plain"})
+        names.push_back(b);
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    fs << "names" << "[";
+    for (const auto &n : names)
+        fs << file_storage_string(n);
+    fs << "]";
+    cv::FileStorage in(fs.releaseAndGetString(), cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    cv::FileNode node = in["names"];
+    assert_int_equal(int(node.size()), int(names.size()));
+    for (size_t k = 0; k < names.size(); k++) {
+        const std::string &id = names[k];
+        const bool quoted = id.size() > 1 && id.front() == id.back() && (id[0] == '\'' || id[0] == '"');
+        const std::string expect = quoted ? id.substr(1, id.size() - 2) : id;
+        assert_string_equal(std::string(node[int(k)]).c_str(), expect.c_str());
+    }
+}
+
 void no_points_is_an_empty_sequence(void **state)
 {
     (void)state;
@@ -163,6 +187,7 @@ int main(void)
         cmocka_unit_test(residuals_are_cv_file_storage_text),
         cmocka_unit_test(bracketed_ids_read_back),
         cmocka_unit_test(bracketed_names_elsewhere_read_back),
+        cmocka_unit_test(file_storage_string_round_trips),
         cmocka_unit_test(no_points_is_an_empty_sequence),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
