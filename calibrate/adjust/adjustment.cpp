@@ -6,7 +6,6 @@
 #include <map>
 #include <sstream>
 #include <string_view>
-#include <thread>
 #include <unordered_map>
 
 #include "adjust/collinearity.h"
@@ -66,19 +65,11 @@ struct EvalFailure {
 // the 17 x 17 product (one cache-friendly kernel instead of 10 x 10, 10 x 6 and 6 x 6 outer
 // products per point).
 //
-// Large problems spread the images over the cores (cli::parallel_for). Each image's block and
-// each point's weighted square come out of the same arithmetic on any thread, and they are
-// summed afterwards in the serial order (the cost point by point, U image by image), so the
-// result is bit-identical to a serial evaluation; the failure reported is the first in order.
-constexpr size_t kParallelPoints = 2000; // below, one thread (the threads' start-up dominates)
-
-int evaluation_jobs(size_t points)
-{
-    if (points < kParallelPoints)
-        return 1;
-    const unsigned n = std::thread::hardware_concurrency();
-    return n < 2 ? 1 : int(std::min(n, 8u));
-}
+// Large problems spread the images over the cores (cli::parallel_for, cli::jobs_for_points:
+// from 2,000 points on). Each image's block and each point's weighted square come out of the
+// same arithmetic on any thread, and they are summed afterwards in the serial order (the cost
+// point by point, U image by image), so the result is bit-identical to a serial evaluation;
+// the failure reported is the first in order.
 
 bool evaluate(const Problem &problem, const Parameters &params,
               NormalSystem *normal, double *cost, EvalFailure *failure)
@@ -131,7 +122,7 @@ bool evaluate(const Problem &problem, const Parameters &params,
             L[j].selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
         }
     };
-    cli::parallel_for(m, evaluation_jobs(first[m]), image);
+    cli::parallel_for(m, cli::jobs_for_points(first[m]), image);
     for (size_t j = 0; j < m; j++)
         if (failed[j].status != ZC_OK) {
             *failure = failed[j];
@@ -546,7 +537,7 @@ void compute_statistics(const Problem &problem, const Options &options, const No
     size_t n_points = 0;
     for (const auto &im : problem.images)
         n_points += im.points.size();
-    cli::parallel_for(m, evaluation_jobs(n_points), [&](size_t j) {
+    cli::parallel_for(m, cli::jobs_for_points(n_points), [&](size_t j) {
         PoseFrame frame;
         make_pose_frame(res->parameters.poses[j], &frame);
         Eigen::Matrix<double, 16, 16> Csub;

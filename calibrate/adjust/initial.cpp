@@ -9,7 +9,6 @@
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-#include <thread>
 
 namespace zc::adjust {
 
@@ -23,8 +22,7 @@ int initial_jobs(const Problem &problem)
     size_t points = 0;
     for (const auto &im : problem.images)
         points += im.points.size();
-    const unsigned n = std::thread::hardware_concurrency();
-    return points < 2000 || n < 2 ? 1 : int(std::min(n, 8u));
+    return cli::jobs_for_points(points);
 }
 
 // Unique world points (by id) as rows.

@@ -3,7 +3,6 @@
 
 #include <cfloat>
 #include <cmath>
-#include <thread>
 #include <opencv2/calib3d.hpp>
 
 #include "adjust/collinearity.h"
@@ -215,8 +214,7 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
     size_t points = 0;
     for (const auto &X : v.X)
         points += X.size();
-    const unsigned cores = std::thread::hardware_concurrency();
-    cli::parallel_for(m_views, points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u)), [&](size_t j) {
+    cli::parallel_for(m_views, cli::jobs_for_points(points), [&](size_t j) {
         const zc_pose pose = to_zc(params.poses[j]);
         std::vector<cv::Point2d> proj;
         cv::Vec3d rv(m.rvecs[j](0), m.rvecs[j](1), m.rvecs[j](2)), tv(m.tvecs[j](0), m.tvecs[j](1), m.tvecs[j](2));
@@ -351,7 +349,7 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
     size_t points = 0;
     for (const auto &X : v.X)
         points += X.size();
-    const int jobs = points < 2000 ? 1 : std::max(1, int(std::min(std::thread::hardware_concurrency(), 8u)));
+    const int jobs = cli::jobs_for_points(points);
     // Converged, as zoomcal's adjustment (Options::sigma_tolerance), once a step lowers the cost
     // by less than 1e-6 sigma0^2: a Gauss-Newton step's gain is d'N d, so every parameter then
     // moved by less than 1e-3 of its standard deviation, and further steps change nothing a

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 
 #include "adjust/collinearity.h"
 #include "cli/parallel.h"
@@ -26,9 +25,8 @@ std::vector<std::vector<double>> normalised_residuals(const Problem &problem, co
     size_t points = 0;
     for (const auto &im : problem.images)
         points += im.points.size();
-    const unsigned cores = std::thread::hardware_concurrency();
     // Each image on every core for a large problem, stored by index (the same as one thread's).
-    cli::parallel_for(problem.images.size(), points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u)), [&](size_t j) {
+    cli::parallel_for(problem.images.size(), cli::jobs_for_points(points), [&](size_t j) {
         PoseFrame frame;
         const bool ok = make_pose_frame(p.poses[j], &frame) == ZC_OK;
         for (const auto &pt : problem.images[j].points) {

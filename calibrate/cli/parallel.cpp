@@ -22,6 +22,12 @@ int jobs_option(const Args &args)
     return static_cast<int>(j);
 }
 
+int jobs_for_points(std::size_t points)
+{
+    const unsigned n = std::thread::hardware_concurrency();
+    return points < 2000 || n < 2 ? 1 : static_cast<int>(std::min(n, 8u));
+}
+
 void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)> &body)
 {
     if (n == 0)

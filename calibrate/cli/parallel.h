@@ -19,4 +19,9 @@ int jobs_option(const Args &args);
 // run (jobs = 1) reports.
 void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)> &body);
 
+// Threads for a loop over the images of a problem with `points` observed points in all (the
+// adjustment, its initial values, its statistics and RESULT.yaml): 1 below 2,000 points, where
+// the threads' start-up would dominate, else every core, at most 8.
+int jobs_for_points(std::size_t points);
+
 } // namespace zc::cli

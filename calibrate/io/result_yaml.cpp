@@ -3,7 +3,6 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <thread>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -170,9 +169,7 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
     // in image order: the same bytes as one thread's.
     const size_t m = rep.problem.images.size();
     std::vector<std::string> chunk(m);
-    const unsigned cores = std::thread::hardware_concurrency();
-    const int jobs = points < 2000 || cores < 2 ? 1 : int(std::min(cores, 8u));
-    cli::parallel_for(m, jobs, [&](size_t j) {
+    cli::parallel_for(m, cli::jobs_for_points(points), [&](size_t j) {
         std::string &text = chunk[j];
         text.reserve(270 * rep.problem.images[j].points.size());
         std::string map_text, id, value;
