@@ -160,13 +160,9 @@ bool dlt_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::P
     return H->allFinite();
 }
 
-// True when one homography of all the points (dlt_homography) maps every `obj` point within
-// kConsensusPx of its `img` point.
-bool all_agree_with_one_homography(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+// True when `H` maps every `obj` point within kConsensusPx of its `img` point.
+bool all_agree_with(const Eigen::Matrix3d &H, const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
 {
-    Eigen::Matrix3d H;
-    if (!dlt_homography(obj, img, &H))
-        return false;
     for (size_t i = 0; i < obj.size(); i++) {
         const Eigen::Vector3d q = H * Eigen::Vector3d(obj[i].x, obj[i].y, 1);
         const double dx = q(0) / q(2) - img[i].x, dy = q(1) / q(2) - img[i].y;
@@ -212,20 +208,22 @@ bool focal_from_homographies(const std::vector<Eigen::Matrix3d> &Hs, double cx, 
 }
 
 // Per point of image `im`: true when it agrees with a homography of the plane found by
-// RANSAC (planar targets). All true when the image has too few points or RANSAC fails.
-std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img)
+// RANSAC (planar targets). All true when the image has too few points or RANSAC fails. With
+// it, the homography of the points kept (dlt_homography) into `H`, and whether there is one
+// into `has_H`.
+std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const std::vector<cv::Point2f> &img,
+                                     Eigen::Matrix3d *H, char *has_H)
 {
     std::vector<char> keep(obj.size(), 1);
-    if (obj.size() < 8)
-        return keep;
     // The homography of all the points first (normalised DLT): when every point agrees with
     // it, that is the consensus (the usual case, clean data) and RANSAC's trials are not needed.
-    if (all_agree_with_one_homography(obj, img))
+    *has_H = dlt_homography(obj, img, H);
+    if (obj.size() < 8 || (*has_H && all_agree_with(*H, obj, img)))
         return keep;
     cv::Mat mask;
     try {
-        cv::Mat H = cv::findHomography(obj, img, cv::RANSAC, kConsensusPx, mask, 2000, 0.999);
-        if (H.empty() || mask.total() != obj.size())
+        cv::Mat R = cv::findHomography(obj, img, cv::RANSAC, kConsensusPx, mask, 2000, 0.999);
+        if (R.empty() || mask.total() != obj.size())
             return keep;
     } catch (const cv::Exception &) {
         return keep;
@@ -235,8 +233,15 @@ std::vector<char> homography_inliers(const std::vector<cv::Point2f> &obj, const 
         n += mask.at<uchar>(int(i)) != 0;
     if (n < std::max<size_t>(6, obj.size() / 2))
         return keep; // no consensus: leave the decision to the adjustment
-    for (size_t i = 0; i < obj.size(); i++)
+    std::vector<cv::Point2f> kept_obj, kept_img;
+    for (size_t i = 0; i < obj.size(); i++) {
         keep[i] = mask.at<uchar>(int(i)) != 0;
+        if (keep[i]) {
+            kept_obj.push_back(obj[i]);
+            kept_img.push_back(img[i]);
+        }
+    }
+    *has_H = dlt_homography(kept_obj, kept_img, H);
     return keep;
 }
 
@@ -299,15 +304,12 @@ Parameters initial_values(const Problem &problem, ImageSize size)
             }
             // The closed form from the consensus of each image only: a gross blunder enters
             // neither the focal length nor the pose.
-            inlier[j] = homography_inliers(plane2, pix);
-            std::vector<cv::Point2f> in2;
+            inlier[j] = homography_inliers(plane2, pix, &hom[j], &has_hom[j]);
             for (size_t i = 0; i < plane2.size(); i++)
                 if (inlier[j][i]) {
                     obj[j].emplace_back(plane2[i].x, plane2[i].y, 0.f);
-                    in2.push_back(plane2[i]);
                     img[j].push_back(pix[i]);
                 }
-            has_hom[j] = dlt_homography(in2, img[j], &hom[j]);
         });
         // The closed form from the consensus's homographies; cv::initCameraMatrix2D (which
         // computes and refines every homography again) where some image has none or they do

@@ -126,8 +126,7 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
         if (moderate)
             break;
     }
-    e = normalised_residuals(problem, p);
-    s = robust_scale(e);
+    // e and s are those of p: every way out of the rounds has just reweighted at p.
     if (e.empty() || !(s > 0) || !std::isfinite(s))
         return adjust_with_data_snooping(problem, p.poses.size() == problem.images.size() ? p : initial, options,
                                          snooping);

@@ -122,7 +122,6 @@ void string_text(const std::string &s, std::string &out)
         out += '"';
 }
 
-
 // One flow map of the sequence, as cv::FileStorage lays it out, built in `text` (cleared).
 struct FlowMap {
     std::string &text;
