@@ -128,12 +128,12 @@ std::vector<double> Args::reals(const std::string &name) const
     return out;
 }
 
-std::optional<double> parse_real(const std::string &text)
+std::optional<double> parse_real(std::string_view text)
 {
     // Fast path (OBS.csv has tens of thousands of numbers): std::from_chars, without a copy
     // or the locale. It takes the value only when it is a normal double read from the whole
-    // trimmed text, where it equals strtod's (both round correctly); everything else (a sign
-    // '+', hex, zero, subnormals, overflow, junk) goes through strtod's rules below.
+    // trimmed text, where it equals strtod's (both round correctly), or an exact zero; everything
+    // else (a sign '+', hex, subnormals, underflow, overflow, junk) goes through strtod's rules below.
     {
         const char *b = text.data(), *e = b + text.size();
         while (b < e && (*b == ' ' || *b == '\t' || *b == '\r'))
@@ -142,10 +142,19 @@ std::optional<double> parse_real(const std::string &text)
             e--;
         double v = 0;
         const auto r = std::from_chars(b, e, v);
-        if (b < e && r.ec == std::errc() && r.ptr == e && std::isnormal(v))
-            return v;
+        if (b < e && r.ec == std::errc() && r.ptr == e) {
+            if (std::isnormal(v))
+                return v;
+            // An exact zero (a planar target's Z column): only '0', '.' and a sign before the
+            // exponent, so no underflow (1e-400) reads as zero here.
+            bool zero = true;
+            for (const char *c = b; c < e && *c != 'e' && *c != 'E'; c++)
+                zero = zero && (*c == '0' || *c == '.' || *c == '-');
+            if (v == 0 && zero)
+                return v;
+        }
     }
-    std::string t = trim(text);
+    std::string t = trim(std::string(text));
     if (t.empty())
         return std::nullopt;
     char *end = nullptr;
@@ -156,9 +165,9 @@ std::optional<double> parse_real(const std::string &text)
     return v;
 }
 
-std::string why_not_real(const std::string &text)
+std::string why_not_real(std::string_view text)
 {
-    std::string t = trim(text);
+    std::string t = trim(std::string(text));
     if (t.empty())
         return "is empty";
     char *end = nullptr;

@@ -10,6 +10,7 @@
 #include <utility>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli/command.h"
@@ -48,10 +49,10 @@ class Args {
 };
 
 // Parses a whole string as a finite double; nullopt if it is not one.
-std::optional<double> parse_real(const std::string &text);
+std::optional<double> parse_real(std::string_view text);
 // Why parse_real refuses `text`, for messages: "is empty", "is not a number", "is not a number
 // (NaN)", "is out of the range of a double (overflow)", "is too close to zero ... (underflow)".
-std::string why_not_real(const std::string &text);
+std::string why_not_real(std::string_view text);
 // Parses a whole string as a base-10 integer; nullopt if it is not one.
 std::optional<long> parse_integer(const std::string &text);
 // An image size "WIDTHxHEIGHT" in pixels, integers 2 .. 999999 each; nullopt otherwise.

@@ -14,24 +14,14 @@ namespace {
 
 bool blank(char c) { return c == ' ' || c == '\t'; }
 
-std::string trim_blanks(std::string_view s)
-{
-    size_t b = 0, e = s.size();
-    while (b < e && blank(s[b]))
-        b++;
-    while (e > b && blank(s[e - 1]))
-        e--;
-    return std::string(s.substr(b, e - b));
-}
-
 } // namespace
 
-CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits)
+void scan_csv(std::string_view text, const std::string &source, const InputLimits &limits,
+              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments)
 {
     if (text.size() > limits.max_input_bytes)
         throw InputError(source + ": " + std::to_string(text.size()) + " bytes, more than the limit of " +
                          std::to_string(limits.max_input_bytes) + " (raise it with --max-input-bytes)");
-    CsvDocument doc;
     size_t i = 0;
     if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0)
         i = 3; // UTF-8 byte-order mark
@@ -42,6 +32,17 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
     auto end_of_line = [&](size_t at, size_t *next) { // at a CR or LF: the next line's offset
         *next = (text[at] == '\r' && at + 1 < n && text[at + 1] == '\n') ? at + 2 : at + 1;
     };
+    // Each field of the record being read: a range of the text (unquoted), or the index of its
+    // unescaped copy in `quoted` (the views are made once the record is complete, since the
+    // buffer's strings may move while it grows).
+    struct Span {
+        size_t begin, size;
+        long quoted; // -1: text[begin, begin + size)
+    };
+    std::vector<Span> spans;
+    std::vector<std::string> quoted;
+    CsvRecordView rec;
+    size_t records = 0;
     while (i < n) {
         // Start of a record (or a comment, or a blank line).
         if (text[i] == '#') {
@@ -51,7 +52,8 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
             if (e - i > limits.max_line_bytes)
                 throw InputError(csv_position(source, line, 1) + ": line longer than the limit of " +
                                  std::to_string(limits.max_line_bytes) + " bytes (raise it with --max-line-bytes)");
-            doc.comments.push_back({std::string(text.substr(i + 1, e - i - 1)), line});
+            if (comments)
+                comments->push_back({std::string(text.substr(i + 1, e - i - 1)), line});
             if (e < n)
                 end_of_line(e, &i);
             else
@@ -60,22 +62,23 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
             line_start = i;
             continue;
         }
-        CsvRecord rec;
         rec.line = line;
-        if (!doc.records.empty()) { // most records have the previous one's number of fields
-            rec.fields.reserve(doc.records.back().fields.size());
-            rec.columns.reserve(doc.records.back().fields.size());
-        }
+        rec.columns.clear();
+        spans.clear();
+        size_t nquoted = 0;
         const size_t rec_start = i;
         bool all_blank = true;
         for (;;) { // one field per pass
             rec.columns.push_back(col(i));
-            std::string value;
             size_t j = i;
             while (j < n && blank(text[j]))
                 j++;
             if (j < n && text[j] == '"') {
                 const int qline = line, qcol = col(j);
+                if (quoted.size() <= nquoted)
+                    quoted.emplace_back();
+                std::string &value = quoted[nquoted];
+                value.clear();
                 j++;
                 for (;;) {
                     if (j >= n)
@@ -110,6 +113,7 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
                     throw InputError(csv_position(source, line, col(j)) + ": '" + std::string(1, text[j]) +
                                      "' after the closing quote of a field (a quote inside a field is written \"\")");
                 all_blank = false;
+                spans.push_back({0, 0, long(nquoted++)});
             } else {
                 size_t e = i;
                 while (e < n && text[e] != ',' && text[e] != '\n' && text[e] != '\r') {
@@ -120,15 +124,19 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
                         throw InputError(csv_position(source, line, col(e)) + ": NUL byte (binary data?)");
                     e++;
                 }
-                value = trim_blanks(text.substr(i, e - i));
-                if (!value.empty())
+                size_t b = i, t = e; // without the leading and trailing blanks
+                while (b < t && blank(text[b]))
+                    b++;
+                while (t > b && blank(text[t - 1]))
+                    t--;
+                if (t > b)
                     all_blank = false;
+                spans.push_back({b, t - b, -1});
                 j = e;
             }
             if (j - rec_start > limits.max_line_bytes)
                 throw InputError(csv_position(source, rec.line, 1) + ": record longer than the limit of " +
                                  std::to_string(limits.max_line_bytes) + " bytes (raise it with --max-line-bytes)");
-            rec.fields.push_back(std::move(value));
             if (j < n && text[j] == ',') {
                 i = j + 1;
                 continue;
@@ -142,13 +150,33 @@ CsvDocument parse_csv(std::string_view text, const std::string &source, const In
             line_start = i;
             break;
         }
-        if (all_blank && rec.fields.size() == 1)
+        if (all_blank && spans.size() == 1)
             continue; // a blank line
-        if (doc.records.size() >= limits.max_records)
+        if (records >= limits.max_records)
             throw InputError(csv_position(source, rec.line, 1) + ": more than the limit of " +
                              std::to_string(limits.max_records) + " records (raise it with --max-records)");
-        doc.records.push_back(std::move(rec));
+        records++;
+        rec.fields.clear();
+        for (const Span &sp : spans)
+            rec.fields.push_back(sp.quoted < 0 ? text.substr(sp.begin, sp.size)
+                                               : std::string_view(quoted[size_t(sp.quoted)]));
+        on_record(rec);
     }
+}
+
+CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits)
+{
+    CsvDocument doc;
+    scan_csv(
+        text, source, limits,
+        [&](const CsvRecordView &v) {
+            CsvRecord r;
+            r.line = v.line;
+            r.columns = v.columns;
+            r.fields.assign(v.fields.begin(), v.fields.end());
+            doc.records.push_back(std::move(r));
+        },
+        &doc.comments);
     return doc;
 }
 
@@ -171,8 +199,13 @@ std::string csv_field(std::string_view v)
 
 void csv_image_size(const CsvDocument &doc, const std::string &source, int *width, int *height)
 {
+    csv_image_size(doc.comments, source, width, height);
+}
+
+void csv_image_size(const std::vector<CsvComment> &comments, const std::string &source, int *width, int *height)
+{
     *width = *height = 0;
-    for (const CsvComment &c : doc.comments) {
+    for (const CsvComment &c : comments) {
         const std::string t = cli::trim(c.text);
         if (t.compare(0, 11, "image_size:") != 0)
             continue;

@@ -12,6 +12,7 @@
 // closed (at the position of the opening quote), a NUL byte, and the limits.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,6 +39,25 @@ struct CsvDocument {
 
 // Parses `text`; `source` names it in messages. Throws InputError as above.
 CsvDocument parse_csv(std::string_view text, const std::string &source, const InputLimits &limits = input_limits());
+
+// One record as scan_csv reads it, without a copy of its fields: an unquoted field is a view
+// into the text (its blanks trimmed), a quoted one a view into the reader's own buffer. The
+// views are valid only during the call that receives the record.
+struct CsvRecordView {
+    std::vector<std::string_view> fields;
+    std::vector<int> columns; // 1-based column where each field starts
+    int line = 0;             // 1-based line where the record starts
+};
+
+// The same reading as parse_csv (the same records, comments, limits and errors), record by
+// record: `on_record` is called for each record in order (what it throws propagates), and the
+// comments are appended to `*comments` (may be null). For large files (OBS.csv of tens of
+// thousands of observations), where a std::string per field costs more than the parsing.
+void scan_csv(std::string_view text, const std::string &source, const InputLimits &limits,
+              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments);
+
+// csv_image_size over comments alone (the same rules and messages).
+void csv_image_size(const std::vector<CsvComment> &comments, const std::string &source, int *width, int *height);
 
 // The image size of a "# image_size: WxH" comment (OBS.csv and GRID.csv, written by detect and
 // grid), pixels; 0 x 0 when there is none. InputError "SOURCE:LINE:1: ..." for a value that is

@@ -1,13 +1,16 @@
 // The CSV reader/writer (io/csv.h), the input limits (io/limits.h) and the observation file's
 // RFC 4180 names, image_size comment and messages (io/observations.h).
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
 #include <unistd.h>
 
+#include "cli/args.h"
 #include "cli/command.h"
 #include "detect/detect.h"
 #include "io/csv.h"
@@ -211,6 +214,81 @@ void a_huge_image_is_refused_from_its_header_within_2_s(void **state)
     assert_true(refused);
 }
 
+// parse_real's fast path (from_chars) must give what strtod's rules give for every spelling:
+// the same double (bit for bit, the sign of zero included) or the same refusal.
+void parse_real_agrees_with_strtod(void **state)
+{
+    (void)state;
+    const char *cases[] = {"0", "-0", "0.0", "-0.000", ".0", "0.", "0e5", "0e-400", "-0E+12", " 0 ", "\t0\t",
+                           "1", "-2.5", "1e-300", "1e-400", "4.9e-324", "2.2250738585072014e-308", "1e308",
+                           "1e400", "-1e400", "+1", "+0", "0x1p3", "0x0", "nan", "inf", "-", ".", "e5", "0e",
+                           "00", "-00.0e-0", "0.5e-320", "1.7976931348623157e308", "12abc", ""};
+    for (const char *c : cases) {
+        const std::string t = cli::trim(c);
+        char *end = nullptr;
+        errno = 0;
+        const double ref = std::strtod(t.c_str(), &end);
+        const bool ok = !t.empty() && end == t.c_str() + t.size() && errno != ERANGE && std::isfinite(ref);
+        const auto v = cli::parse_real(c);
+        if (bool(v) != ok || (v && std::memcmp(&*v, &ref, sizeof ref) != 0))
+            std::printf("parse_real('%s'): %s %.17g, strtod: %s %.17g\n", c, v ? "value" : "refused", v ? *v : 0.0,
+                        ok ? "value" : "refused", ref);
+        assert_true(bool(v) == ok);
+        if (v)
+            assert_memory_equal(&*v, &ref, sizeof ref);
+    }
+}
+
+// scan_csv gives parse_csv's records as views; the observations read through it keep their
+// names when the lines end at a CR alone (the reader reserves one observation per line ending
+// of any kind: its duplicate check keeps views of the names).
+void scan_csv_views_and_cr_only_observations(void **state)
+{
+    (void)state;
+    const std::string text = "h1, h2 ,\"h,3\"\n#c\r x ,\"q\"\"\"\r\n\n";
+    const io::CsvDocument d = io::parse_csv(text, "s.csv");
+    std::vector<io::CsvComment> comments;
+    size_t k = 0;
+    io::scan_csv(
+        text, "s.csv", io::input_limits(),
+        [&](const io::CsvRecordView &r) {
+            assert_true(k < d.records.size());
+            assert_int_equal(r.line, d.records[k].line);
+            assert_int_equal(r.fields.size(), d.records[k].fields.size());
+            for (size_t f = 0; f < r.fields.size(); f++) {
+                assert_true(r.fields[f] == d.records[k].fields[f]);
+                assert_int_equal(r.columns[f], d.records[k].columns[f]);
+            }
+            k++;
+        },
+        &comments);
+    assert_int_equal(k, 2);
+    assert_string_equal(d.records[1].fields[1].c_str(), "q\"");
+    assert_int_equal(comments.size(), 1);
+    assert_int_equal(comments[0].line, 2);
+    // 300 images of 8 points, CR line ends, names long enough to live on the heap, one quoted.
+    std::string obs = "# image_size: 640x480\rimage,point,X,Y,Z,x,y,sigma\r";
+    char line[200];
+    for (int i = 0; i < 300; i++)
+        for (int p = 0; p < 8; p++) {
+            std::snprintf(line, sizeof line, "%simage_with_a_long_name_%03d%s,point_%d_of_a_long_id,%d,%d,0,%d.5,%d.25,0.1\r",
+                          i == 7 ? "\"" : "", i, i == 7 ? ",q\"" : "", p, p, i, 10 + p, 20 + i);
+            obs += line;
+        }
+    const ObservationSet set = parse_observation_set(obs, "cr.csv");
+    assert_int_equal(set.observations.size(), 2400);
+    assert_int_equal(set.image_width, 640);
+    assert_string_equal(set.observations[2399].image.c_str(), "image_with_a_long_name_299");
+    assert_string_equal(set.observations[7 * 8 + 3].image.c_str(), "image_with_a_long_name_007,q");
+    assert_string_equal(set.observations[5].point.c_str(), "point_5_of_a_long_id");
+    assert_int_equal(set.observations[5].line, 2 + 5 + 1);
+    // A point repeated in an image far into the file is still found (the views stayed valid).
+    const std::string dup = obs + "image_with_a_long_name_150,point_3_of_a_long_id,1,1,0,1,1,0.1\r";
+    assert_true(contains(error_of([&] { parse_observation_set(dup, "cr.csv"); }),
+                         "cr.csv:2403:28: point 'point_3_of_a_long_id' appears twice in image "
+                         "'image_with_a_long_name_150'"));
+}
+
 } // namespace
 
 int main(void)
@@ -221,6 +299,8 @@ int main(void)
         cmocka_unit_test(observation_messages_say_the_real_problem),
         cmocka_unit_test(names_with_commas_hashes_and_newlines_round_trip_with_the_image_size),
         cmocka_unit_test(a_huge_image_is_refused_from_its_header_within_2_s),
+        cmocka_unit_test(parse_real_agrees_with_strtod),
+        cmocka_unit_test(scan_csv_views_and_cr_only_observations),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
