@@ -3,6 +3,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <future>
+#include <system_error>
 
 #include "adjust/from_observations.h"
 #include "adjust/initial.h"
@@ -245,14 +247,30 @@ int run(int argc, char **argv)
         !(P(adjust::FX) / P(adjust::FY) <= 2))
         rep.warnings.push_back(fmt("fx = %.6g, fy = %.6g: not a physical camera", P(adjust::FX), P(adjust::FY)));
 
-    if (size_known && sr.result.converged)
-        rep.opencv = adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size);
+    // The OpenCV re-adjustment on a thread of its own while this one formats RESULT.yaml's
+    // residuals, which do not depend on it (each is about a fifth of the command's time at
+    // 10,000 points; the result is the same as one after the other).
+    std::future<adjust::OpenCvModel> opencv;
+    auto adjust_opencv = [&] { return adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size); };
+    bool opencv_inline = false;
+    if (size_known && sr.result.converged) {
+        try {
+            opencv = std::async(std::launch::async, adjust_opencv);
+        } catch (const std::system_error &) {
+            opencv_inline = true; // no thread to be had: one after the other
+        }
+    }
+    const std::string residuals = result_yaml_residuals(rep);
+    if (opencv.valid())
+        rep.opencv = opencv.get(); // rethrows what the re-adjustment threw
+    else if (opencv_inline)
+        rep.opencv = adjust_opencv();
 
     const bool rejected = strict && !rep.warnings.empty();
     const std::string written = !sr.result.converged ? beside_path(output, "unconverged")
                                 : rejected           ? beside_path(output, "rejected")
                                                      : output;
-    write_result_yaml(written, rep);
+    write_result_yaml(written, rep, &residuals);
 
     std::printf("%s: %zu images, %d equations, %d unknowns, redundancy %d (q = %.3f)\n", obs_path.c_str(),
                 problem.images.size(), st.equations, st.unknowns, st.redundancy, st.relative_redundancy);

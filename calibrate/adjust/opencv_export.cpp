@@ -200,13 +200,60 @@ void measure(const CvViews &v, OpenCvModel &m)
     m.rms = n ? std::sqrt(sum / n) : 0;
 }
 
+// zoomcal's own fit, what every candidate export is compared with: its projection of each
+// observed point (OpenCV's pixel frame; `valid` false where zc_project fails) and its ray of
+// each node of a 33 x 33 grid of pixels over the image. The same for every candidate, so
+// computed once.
+struct ZoomcalReference {
+    std::vector<std::vector<cv::Point2d>> proj; // per view, per point
+    std::vector<std::vector<char>> valid;
+    std::vector<cv::Point3d> rays;   // normalised, z = 1
+    std::vector<cv::Point2d> pixels; // the grid nodes, OpenCV's pixel frame
+};
+
+ZoomcalReference reference_of(const Problem &problem, const Parameters &params, const CvViews &v, ImageSize size)
+{
+    ZoomcalReference z;
+    const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
+    const size_t m_views = v.X.size();
+    size_t points = 0;
+    for (const auto &X : v.X)
+        points += X.size();
+    z.proj.resize(m_views);
+    z.valid.resize(m_views);
+    cli::parallel_for(m_views, cli::jobs_for_points(points), [&](size_t j) {
+        const zc_pose pose = to_zc(params.poses[j]);
+        z.proj[j].resize(v.X[j].size());
+        z.valid[j].assign(v.X[j].size(), 0);
+        for (size_t k = 0; k < v.X[j].size(); k++) {
+            zc_real X[3] = {v.X[j][k].x, v.X[j][k].y, v.X[j][k].z}, x, y;
+            if (zc_project(&in, &pose, X, &x, &y) != ZC_OK)
+                continue;
+            z.proj[j][k] = cv::Point2d(x, (size.height - 1) - y);
+            z.valid[j][k] = 1;
+        }
+    });
+    const int grid = 33;
+    const Intrinsics &p = params.intrinsics;
+    for (int i = 0; i < grid; i++)
+        for (int k = 0; k < grid; k++) {
+            const double x = (size.width - 1) * double(i) / (grid - 1);
+            const double y = (size.height - 1) * double(k) / (grid - 1);
+            zc_real xu, yu;
+            if (zc_undistort_point(&in, x, y, &xu, &yu) != ZC_OK)
+                continue;
+            z.rays.emplace_back((xu - p(X0)) / p(FX), (p(Y0) - yu) / p(FY), 1.0);
+            z.pixels.emplace_back(x, (size.height - 1) - y);
+        }
+    return z;
+}
+
 // The export against zoomcal's own fit: at the observed points (each with its own poses) and
 // over the image (zoomcal's rays of a grid of pixels through the export's K and D).
-void compare(const Problem &problem, const Parameters &params, const CvViews &v, ImageSize size, OpenCvModel &m)
+void compare(const ZoomcalReference &z, const CvViews &v, OpenCvModel &m)
 {
     const cv::Matx33d K = to_cv(m.camera_matrix);
     const std::vector<double> D = to_vec(m.distortion);
-    const zc_intrinsics in = to_zc(params.intrinsics, problem.r0);
     // Per view on every core for a large problem, summed in view order (as one thread does).
     const size_t m_views = v.X.size();
     std::vector<double> view_sum(m_views, 0), view_worst(m_views, 0);
@@ -215,15 +262,13 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
     for (const auto &X : v.X)
         points += X.size();
     cli::parallel_for(m_views, cli::jobs_for_points(points), [&](size_t j) {
-        const zc_pose pose = to_zc(params.poses[j]);
         std::vector<cv::Point2d> proj;
         cv::Vec3d rv(m.rvecs[j](0), m.rvecs[j](1), m.rvecs[j](2)), tv(m.tvecs[j](0), m.tvecs[j](1), m.tvecs[j](2));
         cv::projectPoints(v.X[j], rv, tv, K, D, proj);
         for (size_t k = 0; k < proj.size(); k++) {
-            zc_real X[3] = {v.X[j][k].x, v.X[j][k].y, v.X[j][k].z}, x, y;
-            if (zc_project(&in, &pose, X, &x, &y) != ZC_OK)
+            if (!z.valid[j][k])
                 continue;
-            const double e = cv::norm(proj[k] - cv::Point2d(x, (size.height - 1) - y));
+            const double e = cv::norm(proj[k] - z.proj[j][k]);
             view_sum[j] += e * e;
             view_worst[j] = std::max(view_worst[j], e);
             view_n[j]++;
@@ -238,20 +283,8 @@ void compare(const Problem &problem, const Parameters &params, const CvViews &v,
     }
     m.vs_zoomcal_rms = n ? std::sqrt(sum / n) : 0;
     m.vs_zoomcal_max = worst;
-    const int grid = 33;
-    std::vector<cv::Point3d> rays;
-    std::vector<cv::Point2d> pixels;
-    const Intrinsics &p = params.intrinsics;
-    for (int i = 0; i < grid; i++)
-        for (int k = 0; k < grid; k++) {
-            const double x = (size.width - 1) * double(i) / (grid - 1);
-            const double y = (size.height - 1) * double(k) / (grid - 1);
-            zc_real xu, yu;
-            if (zc_undistort_point(&in, x, y, &xu, &yu) != ZC_OK)
-                continue;
-            rays.emplace_back((xu - p(X0)) / p(FX), (p(Y0) - yu) / p(FY), 1.0);
-            pixels.emplace_back(x, (size.height - 1) - y);
-        }
+    const std::vector<cv::Point3d> &rays = z.rays;
+    const std::vector<cv::Point2d> &pixels = z.pixels;
     std::vector<cv::Point2d> proj;
     cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, proj);
     sum = worst = 0;
@@ -523,7 +556,8 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
     }
     OpenCvModel m = run_calibrate<5>(v, start, flags, 0);
     m.start_rms = start_rms;
-    compare(problem, params, v, size, m);
+    const ZoomcalReference zref = reference_of(problem, params, v, size);
+    compare(zref, v, m);
     // How far a model is from zoomcal's fit: at the observed points, and over the whole image
     // (where outside the observed region both models extrapolate).
     auto distance = [](const OpenCvModel &c) { return std::max(c.vs_zoomcal_rms, c.image_rms); };
@@ -531,7 +565,7 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
     if (distance(m) > OpenCvModel::kFollowPx && !no_radial) {
         OpenCvModel r = run_calibrate<8>(v, m, flags | cv::CALIB_RATIONAL_MODEL, kRationalMaxCoefficient);
         r.start_rms = start_rms;
-        compare(problem, params, v, size, r);
+        compare(zref, v, r);
         // The rational model's numerator and denominator can nearly cancel (k1 ~ k4, k2 ~ k5, ...,
         // coefficients of 1e3-1e6): such a fit follows the lens only where the points are, and
         // its coefficients mean nothing between two settings of a table. It is also not taken

@@ -225,12 +225,19 @@ std::string file_storage_string(const std::string &s)
     return out;
 }
 
-void write_result_yaml(const std::string &path, const CalibrationReport &rep)
+std::string result_yaml_residuals(const CalibrationReport &rep)
 {
-    io::write_file_atomic(path, format_result_yaml(rep), true);
+    std::string text;
+    residuals_text(rep, text);
+    return text;
 }
 
-std::string format_result_yaml(const CalibrationReport &rep)
+void write_result_yaml(const std::string &path, const CalibrationReport &rep, const std::string *residuals)
+{
+    io::write_file_atomic(path, format_result_yaml(rep, residuals), true);
+}
+
+std::string format_result_yaml(const CalibrationReport &rep, const std::string *residuals)
 {
     cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     const Result &r = rep.result;
@@ -306,7 +313,10 @@ std::string format_result_yaml(const CalibrationReport &rep)
     // The residuals (see residuals_text), then the rest in a second document whose header is
     // dropped: at the top level a document's text does not depend on what came before.
     std::string text = fs.releaseAndGetString();
-    residuals_text(rep, text);
+    if (residuals)
+        text += *residuals;
+    else
+        residuals_text(rep, text);
     fs.open(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     fs << "removed_blunders" << "[";
     for (const auto &b : rep.removed) {

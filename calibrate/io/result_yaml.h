@@ -63,12 +63,21 @@ cv::FileStorage open_yaml_for_writing(const std::string &path);
 
 // The report as YAML text (cv::FileStorage in memory). The dense correlation matrix of every
 // free parameter is written when report.result.statistics.correlation is not empty.
-std::string format_result_yaml(const CalibrationReport &report);
+// `residuals`: the residuals section as result_yaml_residuals(report) gave it, when the caller
+// formatted it beforehand (e.g. while the OpenCV re-adjustment ran); null: formatted here.
+std::string format_result_yaml(const CalibrationReport &report, const std::string *residuals = nullptr);
+
+// The "residuals:" section of RESULT.yaml: one flow map per observed point of report.problem
+// (image index, point id, line, vx, vy in px, redundancy numbers, w-tests), from
+// report.problem and report.result alone (nothing else of the report is read).
+std::string result_yaml_residuals(const CalibrationReport &report);
 
 // Writes the report atomically and durably (io/output_file.h: temporary sibling, fsync,
 // rename), so a failed write leaves a previous file byte-identical. InputError naming the
-// path when it cannot be written (disk full, file-size limit, missing folder).
-void write_result_yaml(const std::string &path, const CalibrationReport &report);
+// path when it cannot be written (disk full, file-size limit, missing folder). `residuals` as
+// for format_result_yaml.
+void write_result_yaml(const std::string &path, const CalibrationReport &report,
+                       const std::string *residuals = nullptr);
 
 // Where a result that is not to replace `path` is written instead: RESULT.yaml with tag
 // "unconverged" -> RESULT.unconverged.yaml (the extension .yaml/.yml replaced, else appended).

@@ -81,6 +81,11 @@ void residuals_are_cv_file_storage_text(void **state)
     (void)state;
     const CalibrationReport rep = report();
     const std::string text = format_result_yaml(rep);
+    // The residuals formatted beforehand (calibrate does it while OpenCV's model is re-adjusted)
+    // give the same file.
+    const std::string section = result_yaml_residuals(rep);
+    assert_true(section.compare(0, 11, "residuals:\n") == 0);
+    assert_true(format_result_yaml(rep, &section) == text);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos && a < b);
     const std::string ours = text.substr(a + 1, b - a);
@@ -174,6 +179,11 @@ void no_points_is_an_empty_sequence(void **state)
     rep.problem.images[0].points.clear();
     rep.result.statistics.points[0].clear();
     const std::string text = format_result_yaml(rep);
+    // The residuals formatted beforehand (calibrate does it while OpenCV's model is re-adjusted)
+    // give the same file.
+    const std::string section = result_yaml_residuals(rep);
+    assert_true(section.compare(0, 11, "residuals:\n") == 0);
+    assert_true(format_result_yaml(rep, &section) == text);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos);
     assert_string_equal(text.substr(a + 1, b - a).c_str(), opencv_text(rep).c_str());
