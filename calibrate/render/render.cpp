@@ -3,10 +3,12 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
 #include "cli/command.h"
+#include "cli/parallel.h"
 
 namespace zc {
 
@@ -164,41 +166,59 @@ cv::Mat render_analog(const Target &t, const Camera &cam, const RenderOptions &o
         maps.push_back(face_map(t, static_cast<int>(f), cam));
     const int W = cam.width, H = cam.height, S = o.supersample;
     cv::Mat img(H, W, CV_64F);
-    for (int r = 0; r < H; r++) {
-        double *row = img.ptr<double>(r);
+    // Row by row on every core (each pixel depends on nothing but its own samples, so the image
+    // is the same for any number of threads). A row's samples are undistorted in one batch
+    // (zc_undistort_points: the intrinsics checked and prepared once, the same values as
+    // zc_undistort_point's); a row where the batch fails is redone sample by sample, each
+    // failing sample taking the background.
+    const size_t per_row = size_t(W) * size_t(S) * size_t(S);
+    cli::parallel_for(size_t(H), cli::jobs_for_points(size_t(H) * per_row), [&](size_t rr) {
+        const int r = int(rr);
+        std::vector<zc_real> xy(2 * per_row), uv(2 * per_row);
+        std::vector<char> ok(per_row, 1);
+        size_t k = 0;
         for (int c = 0; c < W; c++) {
-            double acc = 0;
             // N-rooks pattern (all S^2 samples at distinct x and distinct y, so an edge along
             // a pixel axis is resolved to 1/S^2 px) shifted by a per-pixel pseudo-random
             // phase, so that what aliasing remains is zero-mean noise, not a bias of a line.
             double phx = hash_unit(r, c, kSamplingSeed), phy = hash_unit(c, r, kSamplingSeed ^ 0x5bd1e995u);
             for (int sy = 0; sy < S; sy++)
-                for (int sx = 0; sx < S; sx++) {
-                    double x = c - 0.5 + (sx + (sy + phx) / S) / S;
-                    double y = (H - 1 - r) - 0.5 + (sy + (sx + phy) / S) / S;
-                    zc_real xu, yu;
-                    double grey = o.background;
-                    if (zc_undistort_point(&cam.in, x, y, &xu, &yu) == ZC_OK) {
-                        double best = std::numeric_limits<double>::infinity();
-                        for (size_t f = 0; f < maps.size(); f++) {
-                            if (!maps[f].usable)
-                                continue;
-                            cv::Vec3d q = maps[f].Hinv * cv::Vec3d(xu, yu, 1);
-                            if (!(q[2] > 0))
-                                continue; // plane behind the camera along this ray
-                            double depth = 1 / q[2], u = q[0] * depth, v = q[1] * depth;
-                            const Face &fc = t.faces[f];
-                            if (u < fc.umin || u > fc.umax || v < fc.vmin || v > fc.vmax || depth >= best)
-                                continue;
-                            best = depth;
-                            grey = o.black + (o.white - o.black) * t.reflectance(static_cast<int>(f), u, v);
-                        }
-                    }
-                    acc += grey;
+                for (int sx = 0; sx < S; sx++, k++) {
+                    xy[2 * k] = c - 0.5 + (sx + (sy + phx) / S) / S;
+                    xy[2 * k + 1] = (H - 1 - r) - 0.5 + (sy + (sx + phy) / S) / S;
                 }
+        }
+        if (zc_undistort_points(&cam.in, xy.data(), uv.data(), per_row, nullptr) != ZC_OK)
+            for (size_t i = 0; i < per_row; i++)
+                ok[i] = zc_undistort_point(&cam.in, xy[2 * i], xy[2 * i + 1], &uv[2 * i], &uv[2 * i + 1]) == ZC_OK;
+        double *row = img.ptr<double>(r);
+        k = 0;
+        for (int c = 0; c < W; c++) {
+            double acc = 0;
+            for (int q = 0; q < S * S; q++, k++) {
+                const double xu = uv[2 * k], yu = uv[2 * k + 1];
+                double grey = o.background;
+                if (ok[k]) {
+                    double best = std::numeric_limits<double>::infinity();
+                    for (size_t f = 0; f < maps.size(); f++) {
+                        if (!maps[f].usable)
+                            continue;
+                        cv::Vec3d h = maps[f].Hinv * cv::Vec3d(xu, yu, 1);
+                        if (!(h[2] > 0))
+                            continue; // plane behind the camera along this ray
+                        double depth = 1 / h[2], u = h[0] * depth, v = h[1] * depth;
+                        const Face &fc = t.faces[f];
+                        if (u < fc.umin || u > fc.umax || v < fc.vmin || v > fc.vmax || depth >= best)
+                            continue;
+                        best = depth;
+                        grey = o.black + (o.white - o.black) * t.reflectance(static_cast<int>(f), u, v);
+                    }
+                }
+                acc += grey;
+            }
             row[c] = acc / (S * S);
         }
-    }
+    });
     if (o.blur_sigma > 0)
         cv::GaussianBlur(img, img, cv::Size(0, 0), o.blur_sigma, o.blur_sigma, cv::BORDER_REPLICATE);
     if (o.lpf_cutoff > 0 && o.lpf_cutoff < 1)
