@@ -435,7 +435,12 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
         L[j].setZero();
         L[j].template selfadjointView<Eigen::Lower>().rankUpdate(stack.transpose());
     };
-    double cost = cost_of(in, pose), lambda = 1e-3;
+    // The 5 coefficients start as Gauss-Newton (lambda 0, damped only when a step fails, as
+    // zoomcal's own adjustment): from the conversion of a converged fit it takes 2-3 steps where
+    // a damping of 1e-3 shrinking by 10 a step took 5 (the damping holds back the strongly
+    // correlated k1, k2, k3). The rational model keeps the damped start: undamped, its steps run
+    // into the valley where numerator and denominator cancel and creep along it.
+    double cost = cost_of(in, pose), lambda = NC == 5 ? 0 : 1e-3;
     std::vector<double> history; // the cost after each accepted step
     std::vector<Mat6> V(m_views), Vinv(m_views);
     std::vector<MatIx6> W(m_views);
@@ -488,12 +493,12 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
                 in = in2;
                 pose.swap(pose2);
                 cost = c2;
-                lambda = std::max(lambda / 10, 1e-12);
+                lambda = NC == 5 && lambda < 1e-7 ? 0 : std::max(lambda / 10, 1e-12);
                 accepted = true;
                 if (gain <= 1e-14 * cost + 1e-300 || gain <= 1e-6 * cost / redundancy)
                     it = 1 << 20; // converged
             } else {
-                lambda *= 10;
+                lambda = lambda == 0 ? 1e-4 : lambda * 10;
             }
         }
         if (!accepted)
