@@ -93,6 +93,22 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
     // has a gross blunder at full weight.
     if (p.poses.size() != problem.images.size() || !reweight())
         return adjust_with_data_snooping(problem, initial, options, snooping);
+    // Every point within half the gross limit already at the initial values: nothing to hold
+    // back, so the first round is plain least squares (every weight as given). On clean data
+    // its estimate is then the least-squares one the data snooping starts from, which converges
+    // at its first step instead of re-converging from the reweighted estimate. A point beyond
+    // the limit at the first round's estimate still sends the rounds on, reweighted.
+    auto moderate_at = [&]() {
+        for (const auto &im : e)
+            for (double x : im)
+                if (!(x <= 0.5 * kGross * s))
+                    return false;
+        return true;
+    };
+    if (moderate_at())
+        for (size_t j = 0; j < problem.images.size(); j++)
+            for (size_t i = 0; i < problem.images[j].points.size(); i++)
+                w.images[j].points[i].weight = problem.images[j].points[i].weight;
     // Iteratively reweighted: the first round adjusts to convergence, each later one takes one
     // Gauss-Newton step at the new weights (the fixed point is the same). The rounds end when a
     // reweighting moves the estimate by less than the adjustment's convergence tolerance
@@ -119,11 +135,7 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
         // Every point within half the gross limit: no point is a gross blunder at this estimate,
         // and the reweighting (which only lowers the weights of the largest residuals, all
         // moderate here) would not make one; the data snooping that follows tests every point.
-        bool moderate = true;
-        for (const auto &im : e)
-            for (double x : im)
-                moderate = moderate && x <= 0.5 * kGross * s;
-        if (moderate)
+        if (moderate_at())
             break;
     }
     // e and s are those of p: every way out of the rounds has just reweighted at p.
