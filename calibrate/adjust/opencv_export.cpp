@@ -200,6 +200,67 @@ void measure(const CvViews &v, OpenCvModel &m)
     m.rms = n ? std::sqrt(sum / n) : 0;
 }
 
+} // namespace
+
+// OpenCV's ray (normalised ideal coordinates) of each pixel under `m`'s K and D: the inverse
+// of cv::projectPoints' distortion, by Newton's method from the distorted point (the Jacobian
+// as in project_opencv), to 1e-15 in normalised units within 30 steps. A pixel where Newton
+// does not converge (a model that folds over there) is left to cv::undistortPoints' fixed-point
+// iteration (100 steps), which is what it was before: on converging points the two agree to
+// double precision, and Newton takes 3-5 steps where the fixed point took up to 100 (6 ms for
+// a 33 x 33 grid).
+std::vector<cv::Point2d> opencv_rays(const std::vector<cv::Point2d> &pixels, const OpenCvModel &m)
+{
+    const double fx = m.camera_matrix(0, 0), fy = m.camera_matrix(1, 1);
+    const double cx = m.camera_matrix(0, 2), cy = m.camera_matrix(1, 2);
+    const Eigen::VectorXd &D = m.distortion;
+    const double k1 = D(0), k2 = D(1), p1 = D(2), p2 = D(3), k3 = D(4);
+    const double k4 = D.size() == 8 ? D(5) : 0, k5 = D.size() == 8 ? D(6) : 0, k6 = D.size() == 8 ? D(7) : 0;
+    std::vector<cv::Point2d> rays(pixels.size());
+    std::vector<cv::Point2d> left; // pixels Newton did not converge on
+    std::vector<size_t> left_index;
+    for (size_t i = 0; i < pixels.size(); i++) {
+        const double xd = (pixels[i].x - cx) / fx, yd = (pixels[i].y - cy) / fy;
+        double x = xd, y = yd;
+        bool converged = false;
+        for (int it = 0; it < 30 && !converged; it++) {
+            const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
+            const double num = 1 + k1 * r2 + k2 * r4 + k3 * r6, den = 1 / (1 + k4 * r2 + k5 * r4 + k6 * r6);
+            const double rad = num * den;
+            const double a1 = 2 * x * y, a2 = r2 + 2 * x * x, a3 = r2 + 2 * y * y;
+            const double fu = x * rad + p1 * a1 + p2 * a2 - xd, fv = y * rad + p1 * a3 + p2 * a1 - yd;
+            const double dnum = k1 + 2 * k2 * r2 + 3 * k3 * r4, dden = k4 + 2 * k5 * r2 + 3 * k6 * r4;
+            const double drad = (dnum - rad * dden) * den;
+            const double a = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;
+            const double b = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
+            const double d = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;
+            const double det = a * d - b * b;
+            if (!(det > 0) || !std::isfinite(det))
+                break; // folded (or not finite) here
+            const double dx = (d * fu - b * fv) / det, dy = (a * fv - b * fu) / det;
+            x -= dx;
+            y -= dy;
+            converged = std::fabs(dx) + std::fabs(dy) <= 1e-15 * (1 + std::fabs(x) + std::fabs(y));
+        }
+        if (converged && std::isfinite(x) && std::isfinite(y)) {
+            rays[i] = cv::Point2d(x, y);
+        } else {
+            left.push_back(pixels[i]);
+            left_index.push_back(i);
+        }
+    }
+    if (!left.empty()) {
+        std::vector<cv::Point2d> fixed_point;
+        cv::undistortPoints(left, fixed_point, to_cv(m.camera_matrix), to_vec(m.distortion), cv::noArray(),
+                            cv::noArray(), cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-14));
+        for (size_t k = 0; k < left.size(); k++)
+            rays[left_index[k]] = fixed_point[k];
+    }
+    return rays;
+}
+
+namespace {
+
 // zoomcal's own fit, what every candidate export is compared with: its projection of each
 // observed point (OpenCV's pixel frame; `valid` false where zc_project fails) and its ray of
 // each node of a 33 x 33 grid of pixels over the image. The same for every candidate, so
@@ -298,9 +359,7 @@ void compare(const ZoomcalReference &z, const CvViews &v, OpenCvModel &m)
     // The same with the export's K re-aligned to zoomcal's rays (the lens's shape alone): the
     // export's ray of each pixel (its undistortion) against zoomcal's, after the per-axis
     // scale and offset (a change of fx, fy, cx, cy) that fits them best; residual in px.
-    std::vector<cv::Point2d> cv_rays;
-    cv::undistortPoints(pixels, cv_rays, K, D, cv::noArray(), cv::noArray(),
-                        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-14));
+    const std::vector<cv::Point2d> cv_rays = opencv_rays(pixels, m);
     const size_t n_r = rays.size();
     Eigen::MatrixXd Ax(n_r, 2), Ay(n_r, 2);
     Eigen::VectorXd bx(n_r), by(n_r);

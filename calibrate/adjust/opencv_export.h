@@ -21,6 +21,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/core/types.hpp>
+
 #include "adjust/initial.h"
 
 namespace zc::adjust {
@@ -83,5 +85,12 @@ OpenCvModel adjust_opencv(const Problem &problem, const Parameters &params, cons
 // project as cv::projectPoints does (no error); the caller checks what it needs.
 void project_opencv(const double *X, std::size_t n, const double rvec[3], const double tvec[3], const double K4[4],
                     const double *D, int ncoef, double *uv, double *J);
+
+// OpenCV's ray of each pixel under m's camera_matrix and distortion (5 or 8 coefficients):
+// normalised ideal coordinates (x, y) with cv::projectPoints' distortion of (x, y) giving the
+// pixel; pixels in OpenCV's frame (u = column, v = row). The inverse by Newton's method (to
+// 1e-15 in normalised units); where Newton does not converge (the model folds over there), the
+// value of cv::undistortPoints (fixed point, 100 iterations, eps 1e-14) for that pixel.
+std::vector<cv::Point2d> opencv_rays(const std::vector<cv::Point2d> &pixels, const OpenCvModel &m);
 
 } // namespace zc::adjust

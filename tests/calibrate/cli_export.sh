@@ -23,9 +23,11 @@ rc=$?
 grep -q "r.yaml" "$d/out" || { cat "$d/out"; fail "the write error does not name the file"; }
 cmp -s "$d/r.yaml" "$d/r.keep" || fail "a failed write changed the previous RESULT.yaml"
 ls -a "$d" | grep -q '\.tmp\.' && fail "a failed write left a temporary file"
-# Not converged (one iteration only): exit 1, written beside, the previous result untouched.
+# Not converged (one iteration from the closed-form initial values: --no-snooping, so no robust
+# pass has converged beforehand, after which one step does): exit 1, written beside, the previous
+# result untouched.
 expect 1 "did not converge" "$zc" calibrate --observations "$d/obs.csv" --image-size 700x700 --max-iterations 1 \
-  -o "$d/r.yaml"
+  --no-snooping -o "$d/r.yaml"
 cmp -s "$d/r.yaml" "$d/r.keep" || fail "a result that did not converge replaced RESULT.yaml"
 grep -q "converged: 0" "$d/r.unconverged.yaml" || fail "no r.unconverged.yaml"
 expect 2 "max-iterations" "$zc" calibrate --observations "$d/obs.csv" --max-iterations 0 -o "$d/x.yaml"

@@ -142,6 +142,70 @@ static Readjusted readjust(double a1, double sigma)
     return r;
 }
 
+// opencv_rays (the export's comparison over the image) against cv::undistortPoints: 5 and 8
+// coefficients with strong distortion over a whole 640 x 480 grid. Where OpenCV's fixed point
+// has converged (its ray reprojects to the pixel within 1e-9 px) the two agree to 1e-11 in
+// normalised units (5e-9 px); every ray of opencv_rays reprojects to its pixel within 1e-8 px
+// or is OpenCV's own. A model that folds inside the image (a strong negative k1
+// without k2) hands the folded pixels to OpenCV's fixed point: there the values are OpenCV's.
+static void rays_equal_cv_undistort_points(void **state)
+{
+    (void)state;
+    for (int ncoef : {5, 8, 0}) {
+        OpenCvModel m;
+        m.camera_matrix << 520, 0, 318, 0, 525, 243, 0, 0, 1;
+        m.distortion = Eigen::VectorXd::Zero(ncoef == 8 ? 8 : 5);
+        if (ncoef == 0) { // folds: k1 = -0.6 alone, the radius peaks at r = 0.75 (normalised)
+            m.distortion(0) = -0.6;
+        } else {
+            m.distortion.head<5>() << -0.28, 0.11, 0.0013, -0.0008, -0.02;
+            if (ncoef == 8)
+                m.distortion.tail<3>() << 0.04, -0.01, 0.003;
+        }
+        std::vector<cv::Point2d> px;
+        for (int i = 0; i <= 32; i++)
+            for (int k = 0; k <= 24; k++)
+                px.emplace_back(639.0 * i / 32, 479.0 * k / 24);
+        const std::vector<cv::Point2d> ours = zc::adjust::opencv_rays(px, m);
+        std::vector<cv::Point2d> theirs;
+        const cv::Matx33d K(520, 0, 318, 0, 525, 243, 0, 0, 1);
+        std::vector<double> D(m.distortion.data(), m.distortion.data() + m.distortion.size());
+        cv::undistortPoints(px, theirs, K, D, cv::noArray(), cv::noArray(),
+                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-14));
+        std::vector<cv::Point3d> rays_ours, rays_theirs;
+        for (size_t i = 0; i < px.size(); i++) {
+            rays_ours.emplace_back(ours[i].x, ours[i].y, 1);
+            rays_theirs.emplace_back(theirs[i].x, theirs[i].y, 1);
+        }
+        std::vector<cv::Point2d> back_ours, back_theirs;
+        cv::projectPoints(rays_ours, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, back_ours);
+        cv::projectPoints(rays_theirs, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, back_theirs);
+        int compared = 0, handed = 0;
+        double worst = 0;
+        for (size_t i = 0; i < px.size(); i++) {
+            if (cv::norm(back_theirs[i] - px[i]) < 1e-9) { // OpenCV's fixed point converged
+                compared++;
+                worst = std::max(worst, cv::norm(ours[i] - theirs[i]));
+            }
+            // Every ray is Newton's, reprojecting to its pixel, or OpenCV's own.
+            const bool reprojects = cv::norm(back_ours[i] - px[i]) < 1e-8;
+            assert_true(reprojects || ours[i] == theirs[i]);
+            handed += !reprojects;
+        }
+        std::printf("ncoef %d: %d of %zu pixels where cv::undistortPoints converged, largest difference %.3g; %d "
+                    "left to it\n", ncoef, compared, px.size(), worst, handed);
+        // 1e-11 normalised is 5e-9 px at f 520; next to a fold the inverse is ill-conditioned
+        // and two converged solutions differ by up to ~2e-12 there.
+        assert_true(worst < 1e-11);
+        if (ncoef != 0) {
+            assert_int_equal(compared, int(px.size()));
+            assert_int_equal(handed, 0);
+        } else {
+            assert_true(handed > 0); // the fold is inside this image: those pixels are OpenCV's
+        }
+    }
+}
+
 // project_opencv (the re-adjustment's projection and Jacobian) against cv::projectPoints itself,
 // 5 and 8 coefficients, with strong distortion and points near the image corners: values to
 // 1e-9 px, every Jacobian entry to 1e-7 relative to its column's largest (OpenCV's own
@@ -224,6 +288,7 @@ int main(void)
         cmocka_unit_test(exported_model_reproduces_the_projection_without_distortion),
         cmocka_unit_test(exported_model_reproduces_the_projection_with_distortion),
         cmocka_unit_test(own_projection_equals_cv_project_points),
+        cmocka_unit_test(rays_equal_cv_undistort_points),
         cmocka_unit_test(readjusted_export_fits_as_well_as_opencv_itself),
         cmocka_unit_test(strong_distortion_needs_the_rational_model),
     };
