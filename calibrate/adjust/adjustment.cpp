@@ -10,6 +10,7 @@
 
 #include "adjust/collinearity.h"
 #include "cli/parallel.h"
+#include "linalg/dense.h"
 
 namespace zc::adjust {
 
@@ -63,7 +64,7 @@ struct EvalFailure {
 // points and their residuals, sqrt(w) [A_i A_e v] (2n x 17), are stacked and the image's
 // 16 x 16 block of A'WA and its gradient A'Wv come out of one symmetric rank-2n update of
 // the 17 x 17 product (one cache-friendly kernel instead of 10 x 10, 10 x 6 and 6 x 6 outer
-// products per point).
+// products per point; linalg::add_gram_lower, compiled once in linalg/dense.cpp).
 //
 // Large problems spread the images over the cores (cli::parallel_for, cli::jobs_for_points:
 // from 2,000 points on). Each image's block and each point's weighted square come out of the
@@ -119,7 +120,7 @@ bool evaluate(const Problem &problem, const Parameters &params,
         if (normal) {
             // Lower triangle of [A v]' W [A v]: A'WA in the top-left 16 x 16, v'WA in row 16.
             L[j].setZero();
-            L[j].selfadjointView<Eigen::Lower>().rankUpdate(J.topRows(row).transpose());
+            linalg::add_gram_lower(L[j], J.topRows(row));
         }
     };
     cli::parallel_for(m, cli::jobs_for_points(first[m]), image);
@@ -213,34 +214,37 @@ std::string scale_system(const Problem &problem, const Options &options, NormalS
     return unobserved;
 }
 
-// Eigenvalues below `threshold` of the free part of a scaled block, with their eigenvectors
-// (zero at fixed parameters); the smallest eigenvalue in *smallest.
-template <int Dim>
-std::vector<Eigen::Matrix<double, Dim, 1>> null_directions(const Eigen::Matrix<double, Dim, Dim> &M,
-                                                           const Eigen::Matrix<bool, Dim, 1> &fixed,
-                                                           double threshold, double *smallest)
+// Eigenvalues below `threshold` of the free part of a scaled block M (dim x dim, the 10 x 10
+// intrinsics or a 6 x 6 pose block), with their eigenvectors (zero at fixed parameters;
+// `fixed` has dim flags); the smallest eigenvalue in *smallest. At dynamic size (one shared
+// kernel, linalg::symmetric_eigen): it runs once per block per iteration.
+std::vector<Eigen::VectorXd> null_directions(const Eigen::Ref<const Eigen::MatrixXd> &M, const bool *fixed,
+                                             double threshold, double *smallest)
 {
-    // Fixed rows and columns are replaced by a diagonal Dim + 1, above every eigenvalue of a
-    // unit-diagonal positive semi-definite Dim x Dim matrix: the eigen-decomposition is then
-    // that of the free part (fixed size, no allocation) with its eigenvectors zero at fixed
-    // parameters, and the fixed parameters' eigenvalues come last.
-    std::vector<Eigen::Matrix<double, Dim, 1>> out;
+    // Fixed rows and columns are replaced by a diagonal dim + 1, above every eigenvalue of a
+    // unit-diagonal positive semi-definite dim x dim matrix: the eigen-decomposition is then
+    // that of the free part with its eigenvectors zero at fixed parameters, and the fixed
+    // parameters' eigenvalues come last.
+    const int dim = int(M.rows());
+    std::vector<Eigen::VectorXd> out;
     *smallest = 1;
-    if (fixed.all())
+    if (std::all_of(fixed, fixed + dim, [](bool f) { return f; }))
         return out;
-    Eigen::Matrix<double, Dim, Dim> A = M;
-    for (int k = 0; k < Dim; k++)
-        if (fixed(k)) {
+    Eigen::MatrixXd A = M;
+    for (int k = 0; k < dim; k++)
+        if (fixed[k]) {
             A.row(k).setZero();
             A.col(k).setZero();
-            A(k, k) = Dim + 1;
+            A(k, k) = dim + 1;
         }
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Dim, Dim>> es(A);
-    *smallest = es.eigenvalues()(0);
-    for (int e = 0; e < Dim && es.eigenvalues()(e) < threshold; e++) {
-        Eigen::Matrix<double, Dim, 1> v = es.eigenvectors().col(e);
-        for (int k = 0; k < Dim; k++)
-            if (fixed(k))
+    Eigen::VectorXd values;
+    Eigen::MatrixXd vectors;
+    linalg::symmetric_eigen(A, &values, &vectors);
+    *smallest = values(0);
+    for (int e = 0; e < dim && values(e) < threshold; e++) {
+        Eigen::VectorXd v = vectors.col(e);
+        for (int k = 0; k < dim; k++)
+            if (fixed[k])
                 v(k) = 0;
         out.push_back(v);
     }
@@ -315,11 +319,10 @@ SchurSystem schur(const NormalSystem &n, const Options &options, double lambda)
         for (int k = 0; k < kExtrinsics; k++)
             if (!options.fixed.pose_fixed(j, k))
                 V(k, k) += lambda;
-        Eigen::LDLT<Mat6> ldlt(V);
-        s.Vinv[j] = ldlt.solve(Mat6::Identity());
+        s.Vinv[j] = linalg::symmetric_inverse(V);
         s.VinvWt[j] = s.Vinv[j] * n.W[j].transpose();
         s.Vinvb[j] = s.Vinv[j] * n.be[j];
-        s.S.noalias() -= n.W[j] * s.VinvWt[j];
+        s.S.noalias() -= n.W[j].lazyProduct(s.VinvWt[j]); // coefficient-based: no blocked kernel for 10 x 6 x 10
         s.rhs.noalias() -= n.W[j] * s.Vinvb[j];
     }
     return s;
@@ -340,7 +343,7 @@ SchurSystem checked_schur(const Problem &problem, const Options &options, const 
     for (size_t j = 0; j < m; j++) {
         const auto &mask = j < options.fixed.poses.size() ? options.fixed.poses[j] : kAllFree;
         double ev;
-        auto null = null_directions<kExtrinsics>(n.V[j], mask, options.singular_threshold, &ev);
+        auto null = null_directions(n.V[j], mask.data(), options.singular_threshold, &ev);
         if (!null.empty()) {
             std::vector<Direction> dirs;
             for (const auto &v : null) {
@@ -353,16 +356,17 @@ SchurSystem checked_schur(const Problem &problem, const Options &options, const 
     }
     SchurSystem s = schur(n, options, 0);
     double ev;
-    auto null = null_directions<kIntrinsics>(s.S, options.fixed.intrinsics, options.singular_threshold, &ev);
+    auto null = null_directions(s.S, options.fixed.intrinsics.data(), options.singular_threshold, &ev);
     if (!null.empty()) {
         // Null directions of the full system: intrinsic part v, pose parts -V^-1 W' v.
         std::vector<Direction> dirs;
-        for (const auto &v : null) {
+        for (const auto &vd : null) {
+            const Intrinsics v = vd;
             dirs.emplace_back();
             for (int k = 0; k < kIntrinsics; k++)
                 dirs.back().push_back({{-1, k}, v(k)});
             for (size_t j = 0; j < m; j++) {
-                Vec6 e = -s.VinvWt[j] * v;
+                Vec6 e = -s.VinvWt[j].lazyProduct(v);
                 for (int k = 0; k < kExtrinsics; k++)
                     dirs.back().push_back({{int(j), k}, e(k)});
             }
@@ -396,14 +400,14 @@ Step scaled_step(const Step &st, double a)
 Step solve(const NormalSystem &n, const SchurSystem &s, double lambda)
 {
     Step st;
-    Intrinsics d = s.S.ldlt().solve(s.rhs);
+    Intrinsics d = linalg::symmetric_solve(s.S, s.rhs);
     st.max_scaled = d.cwiseAbs().maxCoeff();
     // (N + lambda I) d = b  =>  d'N d = d'b - lambda d'd (fixed parameters have d = 0).
     double db = d.dot(n.bi), dd = d.squaredNorm();
     st.di = n.si.cwiseProduct(d);
     st.de.resize(n.V.size());
     for (size_t j = 0; j < n.V.size(); j++) {
-        Vec6 e = s.Vinvb[j] - s.VinvWt[j] * d;
+        Vec6 e = s.Vinvb[j] - s.VinvWt[j].lazyProduct(d);
         st.max_scaled = std::max(st.max_scaled, e.cwiseAbs().maxCoeff());
         db += e.dot(n.be[j]);
         dd += e.squaredNorm();
@@ -470,7 +474,7 @@ void compute_statistics(const Problem &problem, const Options &options, const No
     st.sigma0 = std::sqrt(res->cost / st.redundancy);
 
     // Cofactor blocks of the scaled system, then unscaled: C = D Cs D.
-    Mat10 Sinv = s.S.ldlt().solve(Mat10::Identity());
+    Mat10 Sinv = linalg::symmetric_inverse(s.S);
     for (int k = 0; k < kIntrinsics; k++)
         if (options.fixed.intrinsics(k)) {
             Sinv.row(k).setZero();
@@ -481,13 +485,16 @@ void compute_statistics(const Problem &problem, const Options &options, const No
             if (options.fixed.pose_fixed(j, k))
                 s.Vinv[j](k, k) = 0;
     // C = D Cs D blockwise: Cs_ii = S^-1, Cs_ij = -S^-1 W_j V_j^-1, Cs_jj = V_j^-1 + V_j^-1 W_j' S^-1 W_j V_j^-1.
+    // The small products are coefficient-based (lazyProduct): Eigen's blocked kernels, which a
+    // plain product of these sizes instantiates too, are not worth their compile time here.
     st.cofactor_intrinsics = n.si.asDiagonal() * Sinv * n.si.asDiagonal();
     st.cofactor_intrinsics_pose.resize(m);
     st.cofactor_pose.resize(m);
     for (size_t j = 0; j < m; j++) {
-        st.cofactor_intrinsics_pose[j] = n.si.asDiagonal() * (-Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
-        st.cofactor_pose[j] =
-            n.se[j].asDiagonal() * (s.Vinv[j] + s.VinvWt[j] * Sinv * s.VinvWt[j].transpose()) * n.se[j].asDiagonal();
+        const Mat10x6 SWV = Sinv.lazyProduct(s.VinvWt[j].transpose());
+        st.cofactor_intrinsics_pose[j] = -(n.si.asDiagonal() * SWV * n.se[j].asDiagonal());
+        const Mat6 VWSWV = s.VinvWt[j].lazyProduct(SWV);
+        st.cofactor_pose[j] = n.se[j].asDiagonal() * (s.Vinv[j] + VWSWV) * n.se[j].asDiagonal();
     }
     auto diag_of = [&](ParamRef r) {
         return r.image < 0 ? st.cofactor_intrinsics(r.index, r.index) : st.cofactor_pose[r.image](r.index, r.index);
@@ -506,9 +513,10 @@ void compute_statistics(const Problem &problem, const Options &options, const No
                 return st.cofactor_intrinsics_pose[a.image](b.index, a.index);
             if (a.image == b.image)
                 return st.cofactor_pose[a.image](a.index, b.index);
-            const Eigen::Matrix<double, 1, kIntrinsics> ra = s.VinvWt[a.image].row(a.index);
-            const Eigen::Matrix<double, kIntrinsics, 1> cb = s.VinvWt[b.image].row(b.index).transpose();
-            return n.se[a.image](a.index) * (ra * Sinv * cb)(0, 0) * n.se[b.image](b.index);
+            const Intrinsics ra = s.VinvWt[a.image].row(a.index).transpose();
+            const Intrinsics cb = s.VinvWt[b.image].row(b.index).transpose();
+            const Intrinsics Scb = Sinv.lazyProduct(cb);
+            return n.se[a.image](a.index) * ra.dot(Scb) * n.se[b.image](b.index);
         };
         st.cofactor.resize(u, u);
         for (int a = 0; a < u; a++)
@@ -556,7 +564,9 @@ void compute_statistics(const Problem &problem, const Options &options, const No
             PointStatistics ps;
             ps.residual = v;
             for (int c = 0; c < 2; c++) {
-                double h = pt.weight * A.row(c) * Csub * A.row(c).transpose();
+                const Eigen::Matrix<double, 16, 1> a = A.row(c).transpose();
+                const Eigen::Matrix<double, 16, 1> Ca = Csub.lazyProduct(a);
+                double h = pt.weight * a.dot(Ca);
                 double r = std::min(1.0, std::max(0.0, 1 - h));
                 ps.redundancy(c) = r;
                 ps.w_test(c) = r > 1e-12 && st.sigma0 > 0 ? v(c) * std::sqrt(pt.weight) / (st.sigma0 * std::sqrt(r)) : 0;
@@ -585,6 +595,23 @@ std::string parameter_name(const Problem &problem, ParamRef ref)
 }
 
 namespace {
+
+// Writes X as Eigen's operator<< writes X.transpose() (the coordinates in the stream's format,
+// separated by a space, each right-aligned to the widest), without instantiating its printer.
+void put_row(std::ostream &os, const Eigen::Vector3d &X)
+{
+    std::string text[3];
+    size_t width = 0;
+    for (int k = 0; k < 3; k++) {
+        std::ostringstream one;
+        one.copyfmt(os);
+        one << X(k);
+        text[k] = one.str();
+        width = std::max(width, text[k].size());
+    }
+    for (int k = 0; k < 3; k++)
+        os << (k ? " " : "") << std::string(width - text[k].size(), ' ') << text[k];
+}
 
 // validate(), with or without the point-id check (`ids`).
 void validate_problem(const Problem &problem, const Options &options, bool ids)
@@ -615,8 +642,8 @@ void validate_problem(const Problem &problem, const Options &options, bool ids)
             Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
             for (const ImagePoint &pt : im.points)
                 S += (pt.X - c) * (pt.X - c).transpose();
-            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
-            const Eigen::Vector3d ev = es.eigenvalues(); // ascending
+            Eigen::VectorXd ev; // ascending
+            linalg::symmetric_eigen(S, &ev, nullptr);
             if (S.allFinite() && !(ev(1) > 1e-12 * ev(2)))
                 throw InputError(src + ": image '" + im.name + "' (from line " +
                                  std::to_string(im.points.front().line) + "): its " +
@@ -645,8 +672,11 @@ void validate_problem(const Problem &problem, const Options &options, bool ids)
             if (!first && (it->second->X - pt.X).norm() > 1e-9 * (1 + pt.X.norm())) {
                 std::ostringstream m;
                 m.precision(10);
-                m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = " << pt.X.transpose()
-                  << " but " << where(problem, *it->second) << " gave " << it->second->X.transpose()
+                m << where(problem, pt) << ": point '" << pt.point << "' has X,Y,Z = ";
+                put_row(m, pt.X);
+                m << " but " << where(problem, *it->second) << " gave ";
+                put_row(m, it->second->X);
+                m
                   << " for the same point id";
                 throw InputError(m.str());
             }

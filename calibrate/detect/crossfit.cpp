@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "detect/levmar.h"
+#include "linalg/dense.h"
 #include "detect/lines.h"
 
 namespace zc {
@@ -174,7 +175,7 @@ CrossFit fit_cross(const cv::Mat &image, double x0, double y0, const CrossFitOpt
         return out;
     }
     double sigma0_sq = lm.cost / std::max(1, m - 11);
-    Eigen::MatrixXd C = sigma0_sq * lm.JtJ.ldlt().solve(Eigen::MatrixXd::Identity(11, 11));
+    Eigen::MatrixXd C = sigma0_sq * linalg::symmetric_inverse(lm.JtJ);
     LineIntersection q = intersect_fitted_lines(p, C, 5, 6, 9, 10);
     if (!q.ok) {
         out.why = "branches nearly parallel or singular fit";

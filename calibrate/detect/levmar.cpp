@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "linalg/dense.h"
+
 namespace zc {
 
 LmResult levenberg_marquardt(const LmModel &model, Eigen::VectorXd &p, int max_iterations)
@@ -15,8 +17,9 @@ LmResult levenberg_marquardt(const LmModel &model, Eigen::VectorXd &p, int max_i
     double cost = r.squaredNorm(), lambda = 1e-3;
     for (int it = 0; it < max_iterations; it++) {
         res.iterations = it + 1;
-        Eigen::MatrixXd A = J.transpose() * J;
-        Eigen::VectorXd g = J.transpose() * r;
+        // The products and the solve in linalg's shared kernels (compiled once, in dense.cpp).
+        Eigen::MatrixXd A = linalg::gram(J);
+        Eigen::VectorXd g = linalg::transpose_times(J, r);
         if (g.lpNorm<Eigen::Infinity>() < 1e-14 * (1 + cost)) {
             res.converged = true;
             break;
@@ -26,7 +29,7 @@ LmResult levenberg_marquardt(const LmModel &model, Eigen::VectorXd &p, int max_i
             Eigen::MatrixXd Ad = A;
             for (int i = 0; i < A.rows(); i++)
                 Ad(i, i) += lambda * (A(i, i) > 0 ? A(i, i) : 1.0);
-            Eigen::VectorXd step = Ad.ldlt().solve(-g);
+            Eigen::VectorXd step = linalg::symmetric_solve(Ad, -g);
             if (!step.allFinite()) {
                 lambda *= 10;
                 continue;
@@ -55,7 +58,7 @@ LmResult levenberg_marquardt(const LmModel &model, Eigen::VectorXd &p, int max_i
             break;
     }
     res.cost = cost;
-    res.JtJ = J.transpose() * J;
+    res.JtJ = linalg::gram(J);
     return res;
 }
 

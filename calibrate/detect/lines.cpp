@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "linalg/dense.h"
+
 namespace zc {
 
 LineIntersection intersect_fitted_lines(const Eigen::VectorXd &p, const Eigen::MatrixXd &C, int il1, int it1,
@@ -26,7 +28,7 @@ LineIntersection intersect_fitted_lines(const Eigen::VectorXd &p, const Eigen::M
         G(r, it1) = -ai[r][0] * w1;
         G(r, it2) = -ai[r][1] * w2;
     }
-    out.cov = G * C * G.transpose();
+    out.cov = linalg::congruence(G, C); // G C G', in linalg's shared kernel
     out.ok = out.cov.allFinite() && out.cov(0, 0) >= 0 && out.cov(1, 1) >= 0;
     return out;
 }

@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "detect/crossfit.h"
 #include "detect/levmar.h"
+#include "linalg/dense.h"
 #include "detect/lines.h"
 
 namespace zc {
@@ -104,7 +105,7 @@ SaddleFit fit_saddle(const cv::Mat &image, double x0, double y0, cv::Point2d dir
     LmResult lm = levenberg_marquardt(model, p, 100);
     if (!lm.converged || !p.allFinite() || !(p(4) > 0))
         return out;
-    Eigen::MatrixXd C = lm.cost / std::max(1, m - 9) * lm.JtJ.ldlt().solve(Eigen::MatrixXd::Identity(9, 9));
+    Eigen::MatrixXd C = lm.cost / std::max(1, m - 9) * linalg::symmetric_inverse(lm.JtJ);
     LineIntersection li = intersect_fitted_lines(p, C, 5, 6, 7, 8);
     if (!li.ok || std::hypot(li.x - px, li.y - py) > 0.5 * h)
         return out;

@@ -2,8 +2,20 @@
 
 #include <Eigen/Dense>
 #include <stdexcept>
+#include <string>
 
 namespace zc::linalg {
+
+namespace {
+
+void check_square(const char *what, const Eigen::Ref<const Eigen::MatrixXd> &A)
+{
+    if (A.rows() != A.cols())
+        throw std::invalid_argument(std::string(what) + ": A is " + std::to_string(A.rows()) + " x " +
+                                    std::to_string(A.cols()) + ", not square");
+}
+
+} // namespace
 
 Eigen::VectorXd least_squares(const Eigen::MatrixXd &A, const Eigen::VectorXd &b)
 {
@@ -20,6 +32,61 @@ void singular_values_and_v(const Eigen::MatrixXd &A, Eigen::VectorXd *singular, 
         *singular = svd.singularValues();
     if (V)
         *V = svd.matrixV();
+}
+
+Eigen::VectorXd symmetric_solve(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &b)
+{
+    check_square("symmetric_solve", A);
+    if (b.size() != A.rows())
+        throw std::invalid_argument("symmetric_solve: b has " + std::to_string(b.size()) + " rows, A has " +
+                                    std::to_string(A.rows()));
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    return ldlt.solve(b);
+}
+
+Eigen::MatrixXd symmetric_inverse(const Eigen::Ref<const Eigen::MatrixXd> &A)
+{
+    check_square("symmetric_inverse", A);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    return ldlt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols()));
+}
+
+bool symmetric_eigen(const Eigen::Ref<const Eigen::MatrixXd> &A, Eigen::VectorXd *values, Eigen::MatrixXd *vectors)
+{
+    check_square("symmetric_eigen", A);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(A, vectors ? Eigen::ComputeEigenvectors
+                                                                         : Eigen::EigenvaluesOnly);
+    if (values)
+        *values = es.eigenvalues();
+    if (vectors)
+        *vectors = es.eigenvectors();
+    return es.info() == Eigen::Success;
+}
+
+Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J) { return J.transpose() * J; }
+
+Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &v)
+{
+    if (v.size() != A.rows())
+        throw std::invalid_argument("transpose_times: v has " + std::to_string(v.size()) + " rows, A has " +
+                                    std::to_string(A.rows()));
+    return A.transpose() * v;
+}
+
+Eigen::MatrixXd congruence(const Eigen::Ref<const Eigen::MatrixXd> &G, const Eigen::Ref<const Eigen::MatrixXd> &C)
+{
+    if (C.rows() != C.cols() || G.cols() != C.rows())
+        throw std::invalid_argument("congruence: G is " + std::to_string(G.rows()) + " x " + std::to_string(G.cols()) +
+                                    ", C is " + std::to_string(C.rows()) + " x " + std::to_string(C.cols()));
+    return G * C * G.transpose();
+}
+
+void add_gram_lower(Eigen::Ref<Eigen::MatrixXd> L, const Eigen::Ref<const Eigen::MatrixXd> &J)
+{
+    if (L.rows() != L.cols() || L.cols() != J.cols())
+        throw std::invalid_argument("add_gram_lower: L is " + std::to_string(L.rows()) + " x " +
+                                    std::to_string(L.cols()) + ", J has " + std::to_string(J.cols()) + " columns");
+    L.selfadjointView<Eigen::Lower>().rankUpdate(J.transpose());
 }
 
 } // namespace zc::linalg

@@ -10,6 +10,7 @@
 
 #include "adjust/from_observations.h"
 #include "cli/command.h"
+#include "linalg/dense.h"
 #include "report/gnuplot.h"
 #include "table/builder.h"
 #include "zoomcal/zoomcal.h"
@@ -868,9 +869,12 @@ FigureSpec principal_point_figure(const adjust::PrincipalPoint &fit, const adjus
             C = pp->covariance;
     }
     // The error ellipse: 1 sigma and 3 sigma (the 98.9 % region of a 2-D normal law).
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
-    const Eigen::Vector2d ev = es.eigenvalues().cwiseMax(0);
-    const Eigen::Matrix2d V = es.eigenvectors();
+    // (linalg::symmetric_eigen: the decomposition compiled once, in linalg/dense.cpp.)
+    Eigen::VectorXd values;
+    Eigen::MatrixXd vectors;
+    linalg::symmetric_eigen(C, &values, &vectors);
+    const Eigen::Vector2d ev = Eigen::Vector2d(values).cwiseMax(0);
+    const Eigen::Matrix2d V = vectors;
     auto ellipse = [&](double k) {
         std::vector<std::vector<double>> e;
         for (int q = 0; q <= 96; q++) {

@@ -17,6 +17,7 @@
 #include "adjust/adjustment.h"
 #include "adjust/collinearity.h"
 #include "adjust/initial.h"
+#include "linalg/dense.h"
 #include "simulate/scenarios.h"
 
 #include "cm.h"
@@ -92,7 +93,7 @@ Dense dense_reference(const Problem &p, const Parameters &params, const Layout &
             d.equations += 2;
         }
     }
-    d.C = d.N.ldlt().solve(Eigen::MatrixXd::Identity(l.size, l.size));
+    d.C = linalg::symmetric_inverse(d.N); // LDLT of the whole system (linalg's shared kernel)
     return d;
 }
 
