@@ -73,6 +73,14 @@ Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, cons
     return A.transpose() * v;
 }
 
+Eigen::VectorXd times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &x)
+{
+    if (x.size() != A.cols())
+        throw std::invalid_argument("times: x has " + std::to_string(x.size()) + " rows, A has " +
+                                    std::to_string(A.cols()) + " columns");
+    return A * x;
+}
+
 Eigen::MatrixXd congruence(const Eigen::Ref<const Eigen::MatrixXd> &G, const Eigen::Ref<const Eigen::MatrixXd> &C)
 {
     if (C.rows() != C.cols() || G.cols() != C.rows())

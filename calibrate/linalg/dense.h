@@ -49,6 +49,10 @@ Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J);
 // cost. Throws std::invalid_argument when v.size() != A.rows().
 Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &v);
 
+// A x (n entries) of A (n x u) and x (u entries), e.g. the fitted values of a least-squares
+// solution. Throws std::invalid_argument when x.size() != A.cols().
+Eigen::VectorXd times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &x);
+
 // G C G' (n x n) of G (n x u) and C (u x u), e.g. the covariance of linear functions G x of
 // parameters x of covariance C. Throws std::invalid_argument when the sizes differ.
 Eigen::MatrixXd congruence(const Eigen::Ref<const Eigen::MatrixXd> &G, const Eigen::Ref<const Eigen::MatrixXd> &C);

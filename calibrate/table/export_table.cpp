@@ -344,7 +344,7 @@ OpencvModel opencv_from_zoomcal(const zc_intrinsics &in, int width, int height)
         b(ry) = g[i].y() - cy;
     }
     const Eigen::VectorXd beta = linalg::least_squares(A, b);
-    const Eigen::VectorXd res = A * beta - b;
+    const Eigen::VectorXd res = linalg::times(A, beta) - b;
     OpencvModel m;
     const double s = beta(0);
     if (!beta.allFinite() || !(s > 0))
@@ -518,7 +518,7 @@ void lensfun_residual(const std::string &xml, const std::string &maker, const st
         b(long(2 * i + 1)) = q[i].y();
     }
     const Eigen::VectorXd x = linalg::least_squares(A, b);
-    const Eigen::VectorXd r = A * x - b;
+    const Eigen::VectorXd r = linalg::times(A, x) - b;
     double ss = 0, mx = 0;
     for (size_t i = 0; i < q.size(); i++) {
         const double d = std::hypot(r(long(2 * i)), r(long(2 * i + 1)));

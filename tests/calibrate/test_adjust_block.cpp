@@ -213,7 +213,7 @@ void compare_with_dense(const Problem &p, const Options &opt, const Result &r)
             collinearity(in, frame, pt.X, pt.x, &v, &Ji, &Je);
             for (int c = 0; c < 2; c++) {
                 const Eigen::VectorXd a = dense_row(l, j, Ji, Je, c);
-                const double rk = 1 - pt.weight * a.dot(d.C * a);
+                const double rk = 1 - pt.weight * a.dot(linalg::times(d.C, a));
                 const double wk = v(c) * std::sqrt(pt.weight) / (st.sigma0 * std::sqrt(rk));
                 const PointStatistics &ps = st.points[j][i];
                 // r in [0, 1] from 1 - h: absolute 1e-9; w relative to its size.
