@@ -492,7 +492,7 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
         stack.leftCols(NB) = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, NB, Eigen::RowMajor>>(jac.data(), rows, NB);
         stack.col(NB) = Eigen::Map<const Eigen::VectorXd>(uv.data(), rows);
         L[j].setZero();
-        L[j].template selfadjointView<Eigen::Lower>().rankUpdate(stack.transpose());
+        linalg::add_gram_lower(L[j], stack);
     };
     // The 5 coefficients start as Gauss-Newton (lambda 0, damped only when a step fails, as
     // zoomcal's own adjustment): from the conversion of a converged fit it takes 2-3 steps where
@@ -537,12 +537,12 @@ OpenCvModel run_calibrate(const CvViews &v, const OpenCvModel &start, int flags,
                 Mat6 Vd = V[j];
                 Vd.diagonal() *= 1 + lambda;
                 Vd.diagonal().array() += 1e-12;
-                Vinv[j] = Vd.ldlt().solve(Mat6::Identity());
+                Vinv[j] = linalg::symmetric_inverse(Vd);
                 const MatIx6 WV = W[j] * Vinv[j];
                 S.noalias() -= WV * W[j].transpose();
                 rhs.noalias() -= WV * be[j];
             }
-            const VecI di = S.ldlt().solve(rhs);
+            const VecI di = linalg::symmetric_solve(S, rhs);
             const VecI in2 = in + di;
             for (size_t j = 0; j < m_views; j++)
                 pose2[j] = pose[j] + Vinv[j] * (be[j] - W[j].transpose() * di);
