@@ -274,8 +274,9 @@ int run(int argc, char **argv)
 
     std::printf("%s: %zu images, %d equations, %d unknowns, redundancy %d (q = %.3f)\n", obs_path.c_str(),
                 problem.images.size(), st.equations, st.unknowns, st.redundancy, st.relative_redundancy);
-    std::printf("%s after %d iterations; sigma0 = %.4f, rms = %.4f px; %zu blunder(s) removed\n",
-                sr.result.converged ? "converged" : "NOT converged", sr.result.iterations, st.sigma0, st.rms,
+    std::printf("%s after %d iteration%s; sigma0 = %.4f, rms = %.4f px; %zu blunder(s) removed\n",
+                sr.result.converged ? "converged" : "NOT converged", sr.result.iterations,
+                sr.result.iterations == 1 ? "" : "s", st.sigma0, st.rms,
                 sr.removed.size());
     if (snooping) {
         if (sr.family_wise)

@@ -63,7 +63,21 @@ bool symmetric_eigen(const Eigen::Ref<const Eigen::MatrixXd> &A, Eigen::VectorXd
     return es.info() == Eigen::Success;
 }
 
-Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J) { return J.transpose() * J; }
+Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J)
+{
+    // A least-squares Jacobian of a few columns (a detector's window: 961 x 8) by one dot
+    // product of two columns per entry of the lower triangle: contiguous, vectorized, and
+    // without the packing of the blocked product, which costs more than the arithmetic at this
+    // shape. Large ones (more than 2^18 entries) through the blocked product.
+    const Eigen::Index u = J.cols();
+    if (J.rows() * u > (Eigen::Index(1) << 18))
+        return J.transpose() * J;
+    Eigen::MatrixXd A(u, u);
+    for (Eigen::Index a = 0; a < u; a++)
+        for (Eigen::Index b = 0; b <= a; b++)
+            A(a, b) = A(b, a) = J.col(a).dot(J.col(b));
+    return A;
+}
 
 Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &v)
 {

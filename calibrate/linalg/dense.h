@@ -42,7 +42,8 @@ Eigen::MatrixXd symmetric_inverse(const Eigen::Ref<const Eigen::MatrixXd> &A);
 bool symmetric_eigen(const Eigen::Ref<const Eigen::MatrixXd> &A, Eigen::VectorXd *values, Eigen::MatrixXd *vectors);
 
 // J' J (u x u, symmetric, both triangles filled) of J (n x u): the Gram (normal) matrix of a
-// least-squares Jacobian, in Eigen's blocked product. Units: J's squared.
+// least-squares Jacobian: one column dot product per entry of the lower triangle (a few
+// columns, up to 2^18 entries), else Eigen's blocked product. Units: J's squared.
 Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J);
 
 // A' v (u entries) of A (n x u) and v (n entries), e.g. the gradient J' r of a least-squares

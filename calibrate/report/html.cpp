@@ -154,7 +154,7 @@ Report build_report(const ReportInputs &in)
                                    : ""));
         fact(s, "adjustment",
              std::string(r.has_converged ? (r.converged ? "converged" : "<b>did not converge</b>") : "n/a") +
-                 (r.iterations >= 0 ? " in " + std::to_string(r.iterations) + " iterations" : "") + ", " +
+                 (r.iterations >= 0 ? " in " + std::to_string(r.iterations) + (r.iterations == 1 ? " iteration" : " iterations") : "") + ", " +
                  std::to_string(r.residuals.size()) + " residuals, " + std::to_string(r.blunders.size()) +
                  " blunders removed");
     } else if (in.table && in.table->width > 0)
