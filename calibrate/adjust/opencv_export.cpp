@@ -70,6 +70,49 @@ OpenCvModel to_opencv(const Parameters &params, double r0, ImageSize size, int g
     return m;
 }
 
+namespace {
+
+// cv::projectPoints' distortion (without thin prism or tilt) of a normalised ideal point
+// (x, y): the distorted normalised point (xd, yd), the terms the coefficients' derivatives
+// need, and, when asked, d(xd, yd)/d(x, y) (symmetric off-diagonal: dyd_dx = dxd_dy). One
+// implementation for the projection with its Jacobian and for the inverse (opencv_rays).
+struct OpenCvCoefficients {
+    double k1, k2, p1, p2, k3, k4, k5, k6;
+    OpenCvCoefficients(const double *D, int ncoef)
+        : k1(D[0]), k2(D[1]), p1(D[2]), p2(D[3]), k3(D[4]), k4(ncoef == 8 ? D[5] : 0), k5(ncoef == 8 ? D[6] : 0),
+          k6(ncoef == 8 ? D[7] : 0)
+    {
+    }
+};
+
+struct OpenCvDistorted {
+    double r2, r4, r6, den, rad, a1, a2, a3, xd, yd;
+    double dxd_dx = 0, dxd_dy = 0, dyd_dy = 0;
+};
+
+inline OpenCvDistorted opencv_distort(const OpenCvCoefficients &c, double x, double y, bool derivatives)
+{
+    OpenCvDistorted o;
+    o.r2 = x * x + y * y, o.r4 = o.r2 * o.r2, o.r6 = o.r4 * o.r2;
+    const double num = 1 + c.k1 * o.r2 + c.k2 * o.r4 + c.k3 * o.r6;
+    o.den = 1 / (1 + c.k4 * o.r2 + c.k5 * o.r4 + c.k6 * o.r6);
+    o.rad = num * o.den;
+    o.a1 = 2 * x * y, o.a2 = o.r2 + 2 * x * x, o.a3 = o.r2 + 2 * y * y;
+    o.xd = x * o.rad + c.p1 * o.a1 + c.p2 * o.a2;
+    o.yd = y * o.rad + c.p1 * o.a3 + c.p2 * o.a1;
+    if (derivatives) {
+        // d rad / d r2
+        const double dnum = c.k1 + 2 * c.k2 * o.r2 + 3 * c.k3 * o.r4, dden = c.k4 + 2 * c.k5 * o.r2 + 3 * c.k6 * o.r4;
+        const double drad = (dnum - o.rad * dden) * o.den;
+        o.dxd_dx = o.rad + 2 * x * x * drad + 2 * c.p1 * y + 6 * c.p2 * x;
+        o.dxd_dy = 2 * x * y * drad + 2 * c.p1 * x + 2 * c.p2 * y;
+        o.dyd_dy = o.rad + 2 * y * y * drad + 6 * c.p1 * y + 2 * c.p2 * x;
+    }
+    return o;
+}
+
+} // namespace
+
 void project_opencv(const double *X, std::size_t n, const double rvec[3], const double tvec[3], const double K4[4],
                     const double *D, int ncoef, double *uv, double *J)
 {
@@ -78,8 +121,7 @@ void project_opencv(const double *X, std::size_t n, const double rvec[3], const 
     cv::Matx<double, 3, 9> dR;
     cv::Rodrigues(cv::Vec3d(rvec[0], rvec[1], rvec[2]), R, dR);
     const double fx = K4[0], fy = K4[1], cx = K4[2], cy = K4[3];
-    const double k1 = D[0], k2 = D[1], p1 = D[2], p2 = D[3], k3 = D[4];
-    const double k4 = ncoef == 8 ? D[5] : 0, k5 = ncoef == 8 ? D[6] : 0, k6 = ncoef == 8 ? D[7] : 0;
+    const OpenCvCoefficients co(D, ncoef);
     const int cols = 10 + ncoef;
     for (std::size_t i = 0; i < n; i++) {
         const double *w = X + 3 * i;
@@ -88,24 +130,15 @@ void project_opencv(const double *X, std::size_t n, const double rvec[3], const 
         const double Zc = R(2, 0) * w[0] + R(2, 1) * w[1] + R(2, 2) * w[2] + tvec[2];
         const double iz = Zc != 0 ? 1 / Zc : 1; // as cv::projectPoints
         const double x = Xc * iz, y = Yc * iz;
-        const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-        const double num = 1 + k1 * r2 + k2 * r4 + k3 * r6, den = 1 / (1 + k4 * r2 + k5 * r4 + k6 * r6);
-        const double rad = num * den;
-        const double a1 = 2 * x * y, a2 = r2 + 2 * x * x, a3 = r2 + 2 * y * y;
-        const double xd = x * rad + p1 * a1 + p2 * a2;
-        const double yd = y * rad + p1 * a3 + p2 * a1;
+        const OpenCvDistorted o = opencv_distort(co, x, y, J != nullptr);
+        const double r2 = o.r2, r4 = o.r4, r6 = o.r6, den = o.den, rad = o.rad, a1 = o.a1, a2 = o.a2, a3 = o.a3;
+        const double xd = o.xd, yd = o.yd;
         uv[2 * i] = fx * xd + cx;
         uv[2 * i + 1] = fy * yd + cy;
         if (!J)
             continue;
         double *ju = J + (2 * i) * cols, *jv = ju + cols;
-        // d rad / d r2
-        const double dnum = k1 + 2 * k2 * r2 + 3 * k3 * r4, dden = k4 + 2 * k5 * r2 + 3 * k6 * r4;
-        const double drad = (dnum - rad * dden) * den;
-        const double dxd_dx = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;
-        const double dxd_dy = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
-        const double dyd_dx = dxd_dy;
-        const double dyd_dy = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;
+        const double dxd_dx = o.dxd_dx, dxd_dy = o.dxd_dy, dyd_dx = o.dxd_dy, dyd_dy = o.dyd_dy;
         // d(u, v) / d(Xc, Yc, Zc): through x = Xc/Zc, y = Yc/Zc
         const double dx[3] = {iz, 0, -x * iz}, dy[3] = {0, iz, -y * iz};
         double du[3], dv[3];
@@ -213,9 +246,7 @@ std::vector<cv::Point2d> opencv_rays(const std::vector<cv::Point2d> &pixels, con
 {
     const double fx = m.camera_matrix(0, 0), fy = m.camera_matrix(1, 1);
     const double cx = m.camera_matrix(0, 2), cy = m.camera_matrix(1, 2);
-    const Eigen::VectorXd &D = m.distortion;
-    const double k1 = D(0), k2 = D(1), p1 = D(2), p2 = D(3), k3 = D(4);
-    const double k4 = D.size() == 8 ? D(5) : 0, k5 = D.size() == 8 ? D(6) : 0, k6 = D.size() == 8 ? D(7) : 0;
+    const OpenCvCoefficients co(m.distortion.data(), int(m.distortion.size()));
     std::vector<cv::Point2d> rays(pixels.size());
     std::vector<cv::Point2d> left; // pixels Newton did not converge on
     std::vector<size_t> left_index;
@@ -224,16 +255,9 @@ std::vector<cv::Point2d> opencv_rays(const std::vector<cv::Point2d> &pixels, con
         double x = xd, y = yd;
         bool converged = false;
         for (int it = 0; it < 30 && !converged; it++) {
-            const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
-            const double num = 1 + k1 * r2 + k2 * r4 + k3 * r6, den = 1 / (1 + k4 * r2 + k5 * r4 + k6 * r6);
-            const double rad = num * den;
-            const double a1 = 2 * x * y, a2 = r2 + 2 * x * x, a3 = r2 + 2 * y * y;
-            const double fu = x * rad + p1 * a1 + p2 * a2 - xd, fv = y * rad + p1 * a3 + p2 * a1 - yd;
-            const double dnum = k1 + 2 * k2 * r2 + 3 * k3 * r4, dden = k4 + 2 * k5 * r2 + 3 * k6 * r4;
-            const double drad = (dnum - rad * dden) * den;
-            const double a = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x;
-            const double b = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y;
-            const double d = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x;
+            const OpenCvDistorted o = opencv_distort(co, x, y, true);
+            const double fu = o.xd - xd, fv = o.yd - yd;
+            const double a = o.dxd_dx, b = o.dxd_dy, d = o.dyd_dy;
             const double det = a * d - b * b;
             if (!(det > 0) || !std::isfinite(det))
                 break; // folded (or not finite) here
