@@ -266,27 +266,28 @@ void scan_csv_views_and_cr_only_observations(void **state)
     assert_string_equal(d.records[1].fields[1].c_str(), "q\"");
     assert_int_equal(comments.size(), 1);
     assert_int_equal(comments[0].line, 2);
-    // 300 images of 8 points, CR line ends, names long enough to live on the heap, one quoted.
+    // 300 images of 8 points, CR line ends, one name quoted. The names are short, so they live
+    // inside the strings (no heap buffer a move would hand over): had the reader reserved too few
+    // observations, the vector's growth would leave the hash sets' views dangling (ASan).
     std::string obs = "# image_size: 640x480\rimage,point,X,Y,Z,x,y,sigma\r";
     char line[200];
     for (int i = 0; i < 300; i++)
         for (int p = 0; p < 8; p++) {
-            std::snprintf(line, sizeof line, "%simage_with_a_long_name_%03d%s,point_%d_of_a_long_id,%d,%d,0,%d.5,%d.25,0.1\r",
+            std::snprintf(line, sizeof line, "%si%03d%s,p%d,%d,%d,0,%d.5,%d.25,0.1\r",
                           i == 7 ? "\"" : "", i, i == 7 ? ",q\"" : "", p, p, i, 10 + p, 20 + i);
             obs += line;
         }
     const ObservationSet set = parse_observation_set(obs, "cr.csv");
     assert_int_equal(set.observations.size(), 2400);
     assert_int_equal(set.image_width, 640);
-    assert_string_equal(set.observations[2399].image.c_str(), "image_with_a_long_name_299");
-    assert_string_equal(set.observations[7 * 8 + 3].image.c_str(), "image_with_a_long_name_007,q");
-    assert_string_equal(set.observations[5].point.c_str(), "point_5_of_a_long_id");
+    assert_string_equal(set.observations[2399].image.c_str(), "i299");
+    assert_string_equal(set.observations[7 * 8 + 3].image.c_str(), "i007,q");
+    assert_string_equal(set.observations[5].point.c_str(), "p5");
     assert_int_equal(set.observations[5].line, 2 + 5 + 1);
     // A point repeated in an image far into the file is still found (the views stayed valid).
-    const std::string dup = obs + "image_with_a_long_name_150,point_3_of_a_long_id,1,1,0,1,1,0.1\r";
+    const std::string dup = obs + "i150,p3,1,1,0,1,1,0.1\r";
     assert_true(contains(error_of([&] { parse_observation_set(dup, "cr.csv"); }),
-                         "cr.csv:2403:28: point 'point_3_of_a_long_id' appears twice in image "
-                         "'image_with_a_long_name_150'"));
+                         "cr.csv:2403:6: point 'p3' appears twice in image 'i150'"));
 }
 
 } // namespace
