@@ -182,15 +182,25 @@ static void oversized_image_is_refused_from_its_header_at_once(void **)
     std::remove(png.c_str());
 }
 
-static void real_jpeg_images_decode_as_opencv_does(void **)
+// The real images' folder, or "" when $ZC_SHARED_DIR (default ../shared) does not hold them.
+static std::string real_dir()
 {
     const char *shared = std::getenv("ZC_SHARED_DIR");
     const std::string dir = std::string(shared ? shared : "../shared") + "/data/real/acircles-640x512";
     struct stat st;
-    if (stat((dir + "/left01.jpg").c_str(), &st) != 0) {
-        std::fprintf(stderr, "skipped: %s absent (the real images are in ../shared, beside the checkout)\n", dir.c_str());
+    return stat((dir + "/left01.jpg").c_str(), &st) == 0 ? dir : "";
+}
+
+static void real_jpeg_images_decode_as_opencv_does(void **)
+{
+    // No C++ object may be alive at skip(): cmocka leaves the test by longjmp (a string alive
+    // there leaked, which LeakSanitizer reports when ../shared is absent).
+    if (real_dir().empty()) {
+        std::fprintf(stderr, "skipped: the real images (data/real/acircles-640x512 in $ZC_SHARED_DIR, default "
+                             "../shared beside the checkout) are absent\n");
         skip();
     }
+    const std::string dir = real_dir();
     for (int k = 1; k <= 5; k++) {
         char name[64];
         std::snprintf(name, sizeof name, "/left%02d.jpg", k);
