@@ -77,7 +77,11 @@ endif
 
 CFLAGS := -std=c99 $(WARN) $(OPT) $(SANFLAGS) -MMD -MP
 CXXFLAGS := -std=c++17 $(WARN) $(OPT) $(SANFLAGS) -MMD -MP
-LDFLAGS := $(SANFLAGS)
+# Host programs link with gold (binutils, beside the default linker) where the compiler driver
+# accepts it: a test program against the host core's archive links in 0.5 s instead of 1.2-1.6 s,
+# and `make test` links about 120 of them.
+FAST_LD := $(shell $(CC) -fuse-ld=gold -Wl,--version >/dev/null 2>&1 && echo -fuse-ld=gold)
+LDFLAGS := $(SANFLAGS) $(FAST_LD)
 
 LIB_INC := -Ilib/include
 # pkg-config is evaluated lazily (=), so `make deps` can run before the packages exist.

@@ -133,31 +133,37 @@ CrossFit fit_cross(const cv::Mat &image, double x0, double y0, const CrossFitOpt
         p(5 + 4 * i) = -(px * std::cos(theta) + py * std::sin(theta));
         p(6 + 4 * i) = theta;
     }
+    // The model over the window's pixels, written through raw pointers into the column-major
+    // Jacobian (column c of J at J->data() + c * m): the same arithmetic as Eigen's accessors,
+    // without a call per entry in an unoptimized (sanitized) build.
     LmModel model = [&](const Eigen::VectorXd &v, Eigen::VectorXd &res, Eigen::MatrixXd *J) {
         res.resize(m);
         if (J)
             J->resize(m, 11);
-        const double cs[2] = {std::cos(v(6)), std::cos(v(10))}, sn[2] = {std::sin(v(6)), std::sin(v(10))};
+        const double *q = v.data();
+        double *r = res.data(), *jc = J ? J->data() : nullptr;
+        const double cs[2] = {std::cos(q[6]), std::cos(q[10])}, sn[2] = {std::sin(q[6]), std::sin(q[10])};
         for (int k = 0; k < m; k++) {
-            double x = xs[k], y = ys[k], F = v(0) + v(1) * x + v(2) * y;
-            if (J) {
-                (*J)(k, 0) = -1;
-                (*J)(k, 1) = -x;
-                (*J)(k, 2) = -y;
+            double x = xs[k], y = ys[k], F = q[0] + q[1] * x + q[2] * y;
+            if (jc) {
+                jc[k] = -1;
+                jc[k + m] = -x;
+                jc[k + 2 * m] = -y;
             }
             for (int i = 0; i < 2; i++) {
-                double d = v(3 + 4 * i), e = v(4 + 4 * i), l = v(5 + 4 * i), ct = cs[i], st = sn[i];
+                double d = q[3 + 4 * i], e = q[4 + 4 * i], l = q[5 + 4 * i], ct = cs[i], st = sn[i];
                 double s = x * ct + y * st + l;
                 double G = std::exp(-e * e * s * s), dG = d * d * G;
                 F += dG;
-                if (J) { // residual = I - F, so every derivative is negated
-                    (*J)(k, 3 + 4 * i) = -2 * d * G;
-                    (*J)(k, 4 + 4 * i) = 2 * e * s * s * dG;
-                    (*J)(k, 5 + 4 * i) = 2 * e * e * s * dG;
-                    (*J)(k, 6 + 4 * i) = 2 * e * e * s * dG * (-x * st + y * ct);
+                if (jc) { // residual = I - F, so every derivative is negated
+                    double *col = jc + (3 + 4 * i) * m + k;
+                    col[0] = -2 * d * G;
+                    col[m] = 2 * e * s * s * dG;
+                    col[2 * m] = 2 * e * e * s * dG;
+                    col[3 * m] = 2 * e * e * s * dG * (-x * st + y * ct);
                 }
             }
-            res(k) = is[k] - F;
+            r[k] = is[k] - F;
         }
         return true;
     };

@@ -15,6 +15,29 @@ void check_square(const char *what, const Eigen::Ref<const Eigen::MatrixXd> &A)
                                     std::to_string(A.cols()) + ", not square");
 }
 
+// The dot product of two contiguous columns of n entries, in four running sums: a plain loop
+// over the storage, which an optimizing compile vectorizes and an unoptimized (sanitized) one
+// runs at the speed of its loads, where Eigen's expression evaluators, built to be inlined,
+// become a chain of calls per entry (they took half of a sanitized detector's time).
+double column_dot(const double *a, const double *b, Eigen::Index n)
+{
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    Eigen::Index i = 0;
+    for (; i + 4 <= n; i += 4) {
+        s0 += a[i] * b[i];
+        s1 += a[i + 1] * b[i + 1];
+        s2 += a[i + 2] * b[i + 2];
+        s3 += a[i + 3] * b[i + 3];
+    }
+    for (; i < n; i++)
+        s0 += a[i] * b[i];
+    return (s0 + s1) + (s2 + s3);
+}
+
+// Up to this many entries, J' J and J' v by column dot products (a detector's window: 961 x 11);
+// beyond, Eigen's blocked products.
+constexpr Eigen::Index kDotEntries = Eigen::Index(1) << 18;
+
 } // namespace
 
 Eigen::VectorXd least_squares(const Eigen::MatrixXd &A, const Eigen::VectorXd &b)
@@ -69,13 +92,14 @@ Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J)
     // product of two columns per entry of the lower triangle: contiguous, vectorized, and
     // without the packing of the blocked product, which costs more than the arithmetic at this
     // shape. Large ones (more than 2^18 entries) through the blocked product.
-    const Eigen::Index u = J.cols();
-    if (J.rows() * u > (Eigen::Index(1) << 18))
+    const Eigen::Index n = J.rows(), u = J.cols(), stride = J.outerStride();
+    if (n * u > kDotEntries)
         return J.transpose() * J;
     Eigen::MatrixXd A(u, u);
+    const double *j = J.data();
     for (Eigen::Index a = 0; a < u; a++)
         for (Eigen::Index b = 0; b <= a; b++)
-            A(a, b) = A(b, a) = J.col(a).dot(J.col(b));
+            A(a, b) = A(b, a) = column_dot(j + a * stride, j + b * stride, n);
     return A;
 }
 
@@ -84,7 +108,13 @@ Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, cons
     if (v.size() != A.rows())
         throw std::invalid_argument("transpose_times: v has " + std::to_string(v.size()) + " rows, A has " +
                                     std::to_string(A.rows()));
-    return A.transpose() * v;
+    const Eigen::Index n = A.rows(), u = A.cols();
+    if (n * u > kDotEntries)
+        return A.transpose() * v;
+    Eigen::VectorXd g(u);
+    for (Eigen::Index a = 0; a < u; a++)
+        g(a) = column_dot(A.data() + a * A.outerStride(), v.data(), n);
+    return g;
 }
 
 Eigen::VectorXd times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &x)

@@ -203,10 +203,14 @@ cv::Mat render_analog(const Target &t, const Camera &cam, const RenderOptions &o
                     for (size_t f = 0; f < maps.size(); f++) {
                         if (!maps[f].usable)
                             continue;
-                        cv::Vec3d h = maps[f].Hinv * cv::Vec3d(xu, yu, 1);
-                        if (!(h[2] > 0))
+                        // Hinv (xu, yu, 1)' written out (Matx's product, the same sums in
+                        // the same order, costs a call per entry in a sanitized build)
+                        const double *H = maps[f].Hinv.val;
+                        const double h0 = H[0] * xu + H[1] * yu + H[2], h1 = H[3] * xu + H[4] * yu + H[5],
+                                     h2 = H[6] * xu + H[7] * yu + H[8];
+                        if (!(h2 > 0))
                             continue; // plane behind the camera along this ray
-                        double depth = 1 / h[2], u = h[0] * depth, v = h[1] * depth;
+                        double depth = 1 / h2, u = h0 * depth, v = h1 * depth;
                         const Face &fc = t.faces[f];
                         if (u < fc.umin || u > fc.umax || v < fc.vmin || v > fc.vmax || depth >= best)
                             continue;
