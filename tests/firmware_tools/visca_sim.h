@@ -193,12 +193,15 @@ static void *sim_main(void *arg)
         if (mode == SIM_STALL_ONCE)
             s->mode = SIM_ANSWER;
         if (mode == SIM_HANGUP || mode == SIM_HANGUP_GONE) {
+            /* The path goes first, as a USB adapter's node does when it is unplugged: while it
+             * pointed at the closed pty, another process's openpty() (a test running beside
+             * this one) could be given the same /dev/pts number, and a reconnecting port would
+             * have opened that other test's camera. */
+            unlink(s->link);
             close(s->master);
             close(s->slave);
             s->master = s->slave = -1;
-            if (mode == SIM_HANGUP_GONE) {
-                unlink(s->link);
-            } else {
+            if (mode == SIM_HANGUP) {
                 sleep_ms(50); /* the adapter re-enumerates */
                 sim_new_line(s);
                 s->mode = SIM_ANSWER;
