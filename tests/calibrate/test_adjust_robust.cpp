@@ -81,10 +81,18 @@ void fifty_blunder_trials_recover_the_clean_calibration(void **state)
     assert_true(ref.result.converged);
     assert_true(ref.removed.size() <= 3); // clean data: at most the test's false alarms
     const Intrinsics &sig = ref.result.statistics.sigma_intrinsics;
-    int passed = 0;
+    int passed = 0, trials = 0;
     double worst = 0;
-    const int trials = 50;
-    for (int t = 0; t < trials; t++) {
+    // Under AddressSanitizer (make test's second build) every 4th trial, both kinds: the
+    // sanitizers look for memory and undefined-behaviour errors, which every trial exercises
+    // alike; all 50 run in the plain build.
+#if defined(__SANITIZE_ADDRESS__)
+    const int stride = 4;
+#else
+    const int stride = 1;
+#endif
+    for (int t = 0; t < 50; t += stride) {
+        trials++;
         // Trials 0-19: one blunder; 20-49: 2 to 14 (5 % of 297 is 14.85).
         const int nb = t < 20 ? 1 : std::uniform_int_distribution<int>(2, 14)(rng);
         std::vector<Observation> dirty = clean;

@@ -115,10 +115,18 @@ static void one_oblique_image_at_tele_converges_to_the_minimum_with_its_huge_sig
 // case-I (the object facing the camera), three images: Monte Carlo over 50 noise draws at fx
 // 11000. The spread of x0 and y0 about the truth must match the reported sigma (about 15 px)
 // and the sigma must be the tele one: many times the wide end's (fx 1300, same geometry).
+// Under AddressSanitizer (make test's second build, 5x slower) 12 draws: the sanitizers look for
+// memory and undefined-behaviour errors, which every draw exercises alike; the 50-draw measure
+// is asserted by the plain build, and the band below widens with fewer draws.
+#if defined(__SANITIZE_ADDRESS__)
+static const int kTrials = 12;
+#else
+static const int kTrials = 50;
+#endif
+
 static void three_images_at_tele_report_an_honest_sigma(void **state)
 {
     (void)state;
-    constexpr int kTrials = 50;
     double sum2[2] = {0, 0}, sigma2[2] = {0, 0};
     int worst_iterations = 0;
     for (int trial = 0; trial < kTrials; trial++) {
@@ -142,9 +150,10 @@ static void three_images_at_tele_report_an_honest_sigma(void **state)
                     "worst %d iterations\n",
                     c ? "y0" : "x0", spread, predicted, spread / predicted, w.statistics.sigma_intrinsics(X0 + c),
                     worst_iterations);
-        // 50 trials estimate a standard deviation to about 1/sqrt(100) = 10 %: 0.65..1.35 is
-        // a 3.5-sigma band.
-        assert_true(spread / predicted > 0.65 && spread / predicted < 1.35);
+        // N trials estimate a standard deviation to about 1/sqrt(2 N) (10 % at 50): 3.5 of those
+        // either side (0.65..1.35 at 50, 0.29..1.71 at 12).
+        const double band = 3.5 / std::sqrt(2.0 * kTrials);
+        assert_true(spread / predicted > 1 - band && spread / predicted < 1 + band);
         assert_true(predicted > 20 * w.statistics.sigma_intrinsics(X0 + c));
     }
     assert_true(worst_iterations < 100);
