@@ -15,6 +15,7 @@
 #include "cli/command.h"
 #include "export/read_initial.h"
 #include "io/observations.h"
+#include "io/output_file.h"
 #include "io/result_yaml.h"
 
 namespace zc {
@@ -247,9 +248,16 @@ int run(int argc, char **argv)
         !(P(adjust::FX) / P(adjust::FY) <= 2))
         rep.warnings.push_back(fmt("fx = %.6g, fy = %.6g: not a physical camera", P(adjust::FX), P(adjust::FY)));
 
-    // The OpenCV re-adjustment on a thread of its own while this one formats RESULT.yaml's
-    // residuals, which do not depend on it (each is about a fifth of the command's time at
-    // 10,000 points; the result is the same as one after the other).
+    const bool rejected = strict && !rep.warnings.empty();
+    const std::string written = !sr.result.converged ? beside_path(output, "unconverged")
+                                : rejected           ? beside_path(output, "rejected")
+                                                     : output;
+    // The OpenCV re-adjustment on a thread of its own while this one formats RESULT.yaml's head
+    // and residuals, which do not depend on it, writes them to the staged file and flushes them
+    // to the disk (each is about a fifth of the command's time at 10,000 points); then the tail
+    // with OpenCV's model. The file is renamed into place only when complete and synced
+    // (io/output_file.h), and removed when anything fails before: the same file as one step
+    // after the other. A device or pipe (-o /dev/stdout) is written once, at the end.
     std::future<adjust::OpenCvModel> opencv;
     auto adjust_opencv = [&] { return adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size); };
     bool opencv_inline = false;
@@ -260,17 +268,23 @@ int run(int argc, char **argv)
             opencv_inline = true; // no thread to be had: one after the other
         }
     }
-    const std::string residuals = result_yaml_residuals(rep);
-    if (opencv.valid())
-        rep.opencv = opencv.get(); // rethrows what the re-adjustment threw
-    else if (opencv_inline)
-        rep.opencv = adjust_opencv();
-
-    const bool rejected = strict && !rep.warnings.empty();
-    const std::string written = !sr.result.converged ? beside_path(output, "unconverged")
-                                : rejected           ? beside_path(output, "rejected")
-                                                     : output;
-    write_result_yaml(written, rep, &residuals);
+    {
+        io::StagedOutput out(written);
+        std::string text = result_yaml_head(rep);
+        text += result_yaml_residuals(rep);
+        if (!out.direct()) { // a device or a pipe gets nothing before the whole is known
+            out.write(text);
+            out.sync();
+            text.clear();
+        }
+        if (opencv.valid())
+            rep.opencv = opencv.get(); // rethrows what the re-adjustment threw
+        else if (opencv_inline)
+            rep.opencv = adjust_opencv();
+        text += result_yaml_tail(rep);
+        out.write(text);
+        out.commit(true);
+    }
 
     std::printf("%s: %zu images, %d equations, %d unknowns, redundancy %d (q = %.3f)\n", obs_path.c_str(),
                 problem.images.size(), st.equations, st.unknowns, st.redundancy, st.relative_redundancy);

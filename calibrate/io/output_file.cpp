@@ -125,6 +125,14 @@ void StagedOutput::write(std::string_view bytes)
     }
 }
 
+void StagedOutput::sync()
+{
+    if (fd_ < 0)
+        throw InputError(path_ + ": sync after commit or failure");
+    if (!direct_ && ::fdatasync(fd_) != 0)
+        fail("fdatasync failed: " + reason(errno));
+}
+
 void StagedOutput::commit(bool durable)
 {
     if (fd_ < 0)

@@ -32,11 +32,17 @@ class StagedOutput {
     // Appends bytes; throws InputError (with `path` named) on any write error (disk full,
     // file-size limit, I/O error).
     void write(std::string_view bytes);
+    // Flushes what was written so far to the disk (fdatasync), for a durable output written in
+    // parts while other work goes on: commit(true) then has only the rest to flush. Nothing for
+    // a device or pipe. Throws InputError (the temporary removed) on failure.
+    void sync();
     // Flushes, optionally fsyncs (file and folder), closes and renames into place. Throws
     // InputError on failure, after removing the temporary.
     void commit(bool durable = false);
 
     const std::string &path() const { return path_; }
+    // True for a device or pipe, written in place: what is written there cannot be taken back.
+    bool direct() const { return direct_; }
 
   private:
     void fail(const std::string &what);

@@ -232,12 +232,20 @@ std::string result_yaml_residuals(const CalibrationReport &rep)
     return text;
 }
 
-void write_result_yaml(const std::string &path, const CalibrationReport &rep, const std::string *residuals)
+void write_result_yaml(const std::string &path, const CalibrationReport &rep)
 {
-    io::write_file_atomic(path, format_result_yaml(rep, residuals), true);
+    io::write_file_atomic(path, format_result_yaml(rep), true);
 }
 
-std::string format_result_yaml(const CalibrationReport &rep, const std::string *residuals)
+std::string format_result_yaml(const CalibrationReport &rep)
+{
+    std::string text = result_yaml_head(rep);
+    residuals_text(rep, text);
+    text += result_yaml_tail(rep);
+    return text;
+}
+
+std::string result_yaml_head(const CalibrationReport &rep)
 {
     cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     const Result &r = rep.result;
@@ -310,14 +318,15 @@ std::string format_result_yaml(const CalibrationReport &rep, const std::string *
         fs << "rms" << st.rms_image[j] << "points" << int(rep.problem.images[j].points.size()) << "}";
     }
     fs << "]";
-    // The residuals (see residuals_text), then the rest in a second document whose header is
-    // dropped: at the top level a document's text does not depend on what came before.
-    std::string text = fs.releaseAndGetString();
-    if (residuals)
-        text += *residuals;
-    else
-        residuals_text(rep, text);
-    fs.open(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+    return fs.releaseAndGetString();
+}
+
+// After the residuals (see residuals_text), the rest in a second document whose header is
+// dropped: at the top level a document's text does not depend on what came before.
+std::string result_yaml_tail(const CalibrationReport &rep)
+{
+    const Statistics &st = rep.result.statistics;
+    cv::FileStorage fs(".yaml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
     fs << "removed_blunders" << "[";
     for (const auto &b : rep.removed) {
         int index = -1;
@@ -360,9 +369,8 @@ std::string format_result_yaml(const CalibrationReport &rep, const std::string *
     const std::string rest = fs.releaseAndGetString();
     const std::string header = "%YAML:1.0\n---\n";
     if (rest.compare(0, header.size(), header) != 0)
-        throw std::logic_error("format_result_yaml: cv::FileStorage wrote no YAML header");
-    text.append(rest, header.size(), std::string::npos);
-    return text;
+        throw std::logic_error("result_yaml_tail: cv::FileStorage wrote no YAML header");
+    return rest.substr(header.size());
 }
 
 } // namespace zc

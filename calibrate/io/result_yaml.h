@@ -61,23 +61,27 @@ struct CalibrationReport {
 // Opens `path` for writing YAML with cv::FileStorage; InputError naming it when it cannot.
 cv::FileStorage open_yaml_for_writing(const std::string &path);
 
-// The report as YAML text (cv::FileStorage in memory). The dense correlation matrix of every
-// free parameter is written when report.result.statistics.correlation is not empty.
-// `residuals`: the residuals section as result_yaml_residuals(report) gave it, when the caller
-// formatted it beforehand (e.g. while the OpenCV re-adjustment ran); null: formatted here.
-std::string format_result_yaml(const CalibrationReport &report, const std::string *residuals = nullptr);
+// The report as YAML text (cv::FileStorage in memory): result_yaml_head(), then
+// result_yaml_residuals(), then result_yaml_tail(). The dense correlation matrix of every free
+// parameter is written when report.result.statistics.correlation is not empty.
+std::string format_result_yaml(const CalibrationReport &report);
 
-// The "residuals:" section of RESULT.yaml: one flow map per observed point of report.problem
-// (image index, point id, line, vx, vy in px, redundancy numbers, w-tests), from
-// report.problem and report.result alone (nothing else of the report is read).
+// RESULT.yaml's three parts, in file order, whose concatenation is format_result_yaml(report).
+// The head (version, source, the intrinsics and their statistics, snooping, warnings, images)
+// and the residuals do not read report.opencv: `zoomcal calibrate` writes them while the OpenCV
+// re-adjustment runs. The tail holds the removed blunders, the correlation (when present) and
+// the OpenCV export (when report.opencv.adjusted).
+std::string result_yaml_head(const CalibrationReport &report);
+// The "residuals:" section: one flow map per observed point of report.problem (image index,
+// point id, line, vx, vy in px, redundancy numbers, w-tests), from report.problem and
+// report.result alone (nothing else of the report is read).
 std::string result_yaml_residuals(const CalibrationReport &report);
+std::string result_yaml_tail(const CalibrationReport &report);
 
 // Writes the report atomically and durably (io/output_file.h: temporary sibling, fsync,
 // rename), so a failed write leaves a previous file byte-identical. InputError naming the
-// path when it cannot be written (disk full, file-size limit, missing folder). `residuals` as
-// for format_result_yaml.
-void write_result_yaml(const std::string &path, const CalibrationReport &report,
-                       const std::string *residuals = nullptr);
+// path when it cannot be written (disk full, file-size limit, missing folder).
+void write_result_yaml(const std::string &path, const CalibrationReport &report);
 
 // Where a result that is not to replace `path` is written instead: RESULT.yaml with tag
 // "unconverged" -> RESULT.unconverged.yaml (the extension .yaml/.yml replaced, else appended).

@@ -4,6 +4,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -67,6 +68,45 @@ static void abandoned_stage_leaves_the_target_and_no_temporary(void **)
     } // e.g. an option found invalid before commit
     assert_string_equal(slurp(path).c_str(), "previous");
     assert_int_equal(entries(dir), 1);
+    std::remove(path.c_str());
+    rmdir(dir.c_str());
+}
+
+// A durable output written in parts (calibrate: RESULT.yaml's head and residuals synced while
+// OpenCV's model is re-adjusted, the tail after): the target keeps its previous bytes until the
+// commit, then holds every part; abandoned after a sync, nothing of it remains.
+static void synced_parts_reach_the_target_only_at_commit(void **)
+{
+    const std::string dir = scratch_dir(), path = dir + "/RESULT.yaml";
+    zc::io::write_file_atomic(path, "previous");
+    {
+        zc::io::StagedOutput out(path);
+        assert_false(out.direct());
+        out.write("head\n");
+        out.sync();
+        assert_string_equal(slurp(path).c_str(), "previous");
+        out.write("tail\n");
+        out.commit(true);
+        try {
+            out.sync();
+            fail_msg("sync after commit accepted");
+        } catch (const zc::InputError &e) {
+            assert_non_null(std::strstr(e.what(), "RESULT.yaml"));
+        }
+    }
+    assert_string_equal(slurp(path).c_str(), "head\ntail\n");
+    {
+        zc::io::StagedOutput out(path);
+        out.write("a new head\n");
+        out.sync();
+    } // the re-adjustment failed: the staged file goes
+    assert_string_equal(slurp(path).c_str(), "head\ntail\n");
+    assert_int_equal(entries(dir), 1);
+    zc::io::StagedOutput dev("/dev/null");
+    assert_true(dev.direct());
+    dev.write("x");
+    dev.sync(); // nothing to flush on a device
+    dev.commit(true);
     std::remove(path.c_str());
     rmdir(dir.c_str());
 }
@@ -145,6 +185,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(complete_write_replaces_the_target),
         cmocka_unit_test(abandoned_stage_leaves_the_target_and_no_temporary),
+        cmocka_unit_test(synced_parts_reach_the_target_only_at_commit),
         cmocka_unit_test(disk_full_is_an_error_naming_the_file),
         cmocka_unit_test(file_size_limit_keeps_the_previous_bytes),
         cmocka_unit_test(missing_folder_and_folder_targets_are_refused),

@@ -81,13 +81,11 @@ void residuals_are_cv_file_storage_text(void **state)
     (void)state;
     const CalibrationReport rep = report();
     const std::string text = format_result_yaml(rep);
-    // The residuals formatted beforehand (calibrate does it while OpenCV's model is re-adjusted)
-    // give the same file.
     const std::string section = result_yaml_residuals(rep);
     assert_true(section.compare(0, 11, "residuals:\n") == 0);
-    assert_true(format_result_yaml(rep, &section) == text);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos && a < b);
+    assert_true(text.substr(a + 1, b - a) == section);
     const std::string ours = text.substr(a + 1, b - a);
     const std::string theirs = opencv_text(rep);
     if (ours != theirs) {
@@ -179,17 +177,46 @@ void no_points_is_an_empty_sequence(void **state)
     rep.problem.images[0].points.clear();
     rep.result.statistics.points[0].clear();
     const std::string text = format_result_yaml(rep);
-    // The residuals formatted beforehand (calibrate does it while OpenCV's model is re-adjusted)
-    // give the same file.
     const std::string section = result_yaml_residuals(rep);
     assert_true(section.compare(0, 11, "residuals:\n") == 0);
-    assert_true(format_result_yaml(rep, &section) == text);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos);
     assert_string_equal(text.substr(a + 1, b - a).c_str(), opencv_text(rep).c_str());
 }
 
 } // namespace
+
+// calibrate writes the head and the residuals while OpenCV's model is re-adjusted, the tail
+// after: the head and residuals of a report without the model, then the tail of the report with
+// it, are the whole file of the report with it (neither of the first two reads the model).
+void head_and_residuals_do_not_read_the_opencv_model(void **state)
+{
+    (void)state;
+    CalibrationReport rep = report();
+    rep.size = {640, 480};
+    rep.size_known = true;
+    const std::string early = result_yaml_head(rep) + result_yaml_residuals(rep);
+    assert_true(early.find("\nopencv:") == std::string::npos && early.find("camera_matrix") == std::string::npos);
+    rep.opencv.adjusted = true;
+    rep.opencv.camera_matrix << 500, 0, 319.5, 0, 501, 239.5, 0, 0, 1;
+    rep.opencv.distortion = Eigen::VectorXd::Zero(5);
+    rep.opencv.distortion(0) = -0.25;
+    rep.opencv.rms = 0.125;
+    rep.opencv.rvecs.assign(1, Eigen::Vector3d(0.1, -0.2, 0.3));
+    rep.opencv.tvecs.assign(1, Eigen::Vector3d(10, 20, 500));
+    rep.opencv.rms_view.assign(1, 0.125);
+    rep.opencv.note = "a note";
+    const std::string whole = format_result_yaml(rep);
+    assert_true(early + result_yaml_tail(rep) == whole);
+    const size_t at = whole.find("\nopencv:\n");
+    assert_true(at != std::string::npos && at > early.size());
+    // and OpenCV reads the export back from it
+    cv::FileStorage in(whole, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    cv::Mat K;
+    in["opencv"]["camera_matrix"] >> K;
+    assert_true(K.rows == 3 && K.cols == 3 && K.at<double>(1, 1) == 501);
+    assert_string_equal(std::string(in["opencv"]["note"]).c_str(), "a note");
+}
 
 int main(void)
 {
@@ -199,6 +226,7 @@ int main(void)
         cmocka_unit_test(bracketed_names_elsewhere_read_back),
         cmocka_unit_test(file_storage_string_round_trips),
         cmocka_unit_test(no_points_is_an_empty_sequence),
+        cmocka_unit_test(head_and_residuals_do_not_read_the_opencv_model),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
