@@ -11,6 +11,7 @@
 #include "adjust/opencv_export.h"
 #include "adjust/robust.h"
 #include "adjust/snooping.h"
+#include "cli/heap.h"
 #include "cli/args.h"
 #include "cli/command.h"
 #include "export/read_initial.h"
@@ -166,6 +167,7 @@ int run(int argc, char **argv)
         snoop.max_fraction = 0;
     const bool strict = args.flag("strict");
 
+    cli::prepare_batch_heap();
     const ObservationSet obs_set = read_observation_set(obs_path);
     const auto &obs = obs_set.observations;
     if (obs_set.image_width > 0) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "cli/args.h"
+#include "cli/heap.h"
 #include "cli/parallel.h"
 #include "cli/progress.h"
 #include "cli/command.h"
@@ -55,6 +56,7 @@ int run(int argc, char **argv)
         return 0;
     }
     args.no_positional();
+    cli::prepare_batch_heap();
     const std::string output = args.str("output", "");
     if (output.empty())
         throw UsageError("missing -o GRID.csv");

@@ -7,6 +7,7 @@
 #include "adjust/from_observations.h"
 #include "adjust/principal_point.h"
 #include "cli/args.h"
+#include "cli/heap.h"
 #include "cli/command.h"
 #include "io/observations.h"
 #include "io/output_file.h"
@@ -35,6 +36,7 @@ int run(int argc, char **argv)
         return 0;
     }
     args.no_positional();
+    cli::prepare_batch_heap();
     const std::string path = args.str("observations");
     const double min_extent = args.real("min-extent", 5.0);
     if (!(min_extent >= 0))

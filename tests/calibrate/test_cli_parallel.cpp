@@ -1,5 +1,6 @@
 // The host tool's parallel loop (cli/parallel.h: -j N) and progress line (cli/progress.h).
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -7,7 +8,11 @@
 #include <thread>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "cli/args.h"
+#include "cli/heap.h"
 #include "cli/parallel.h"
 #include "cli/progress.h"
 #include "cm.h" // last: cmocka defines fail(), which clashes with <ios>
@@ -36,16 +41,30 @@ void every_index_once_for_any_jobs(void **)
 }
 
 // Several items fail: the error rethrown is the one of the smallest index (what jobs = 1 reports),
-// every item before it ran, and items well after it are not started.
+// every item before it ran once, and items well after it are not started. Items after the first
+// failure hold until it has thrown and then take 2 ms, so that without the stop the other
+// workers would run all 162 of them; with it each has at most one in flight when the failure
+// is recorded, and more only while the failing thread is kept off the processor (a loaded
+// machine): the bound, 40, is far below 162.
 void the_first_failure_in_order_is_reported(void **)
 {
     for (int jobs : {1, 2, 4}) {
         std::vector<std::atomic<int>> ran(200);
+        std::atomic<bool> thrown{false};
         std::string what;
         try {
             cli::parallel_for(ran.size(), jobs, [&](std::size_t i) {
                 ran[i]++;
-                if (i == 37 || i == 38 || i == 120)
+                if (i == 37) {
+                    thrown = true;
+                    throw std::runtime_error("item 37");
+                }
+                if (i > 37) {
+                    while (!thrown)
+                        std::this_thread::yield();
+                    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                }
+                if (i == 38 || i == 120)
                     throw std::runtime_error("item " + std::to_string(i));
             });
         } catch (const std::runtime_error &e) {
@@ -54,11 +73,96 @@ void the_first_failure_in_order_is_reported(void **)
         assert_string_equal(what.c_str(), "item 37");
         for (std::size_t i = 0; i <= 37; i++)
             assert_int_equal(ran[i].load(), 1);
-        int late = 0; // at most one item per other worker can be in flight past the failure
-        for (std::size_t i = 38; i < ran.size(); i++)
+        int late = 0;
+        for (std::size_t i = 38; i < ran.size(); i++) {
+            assert_true(ran[i].load() <= 1);
             late += ran[i].load();
-        assert_true(late <= jobs - 1);
+        }
+        if (jobs == 1)
+            assert_int_equal(late, 0);
+        else if (late > 40)
+            fail_msg("%d items after the failure ran with %d jobs", late, jobs);
     }
+}
+
+// The loop's threads outlive it (a pool): many loops in a row, a loop inside a loop's body, and
+// loops from two threads at once (one of which gets threads of its own) each run every index
+// once with the right results.
+double sum_of_halves(std::size_t n, int jobs)
+{
+    std::vector<double> out(n);
+    cli::parallel_for(n, jobs, [&](std::size_t i) { out[i] = static_cast<double>(i) * 0.5; });
+    double s = 0;
+    for (double x : out)
+        s += x;
+    return s;
+}
+
+void loops_in_a_row_nested_and_concurrent(void **)
+{
+    for (int round = 0; round < 300; round++) {
+        const std::size_t n = 1 + static_cast<std::size_t>(round % 17);
+        const int jobs = 2 + round % 3;
+        assert_true(sum_of_halves(n, jobs) == 0.25 * double(n) * double(n - 1));
+    }
+    std::vector<double> inner(40);
+    cli::parallel_for(inner.size(), 3, [&](std::size_t i) { inner[i] = sum_of_halves(i + 1, 2); });
+    for (std::size_t i = 0; i < inner.size(); i++)
+        assert_true(inner[i] == 0.25 * double(i + 1) * double(i));
+    double a = 0, b = 0;
+    std::thread other([&] {
+        for (int r = 0; r < 50; r++)
+            a += sum_of_halves(1000, 2);
+    });
+    for (int r = 0; r < 50; r++)
+        b += sum_of_halves(1000, 2);
+    other.join();
+    assert_true(a == 50 * 0.25 * 1000 * 999);
+    assert_true(b == a);
+}
+
+// A child forked after loops have run (the parent's threads do not exist in it) runs its own.
+void a_forked_child_runs_loops_of_its_own(void **)
+{
+    assert_true(sum_of_halves(100, 2) == 0.25 * 100 * 99);
+    const pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0)
+        _exit(sum_of_halves(500, 3) == 0.25 * 500 * 499 ? 0 : 3);
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+}
+
+// prepare_batch_heap: the heap grows by the reserve at once (address space), a block below the
+// mmap threshold then comes from inside it, and huge pages are advised exactly where the kernel
+// has transparent huge pages enabled. Under AddressSanitizer malloc is the sanitizer's, not
+// glibc's heap: only that nothing breaks is checked.
+void batch_heap_reserves_and_advises(void **)
+{
+    const cli::BatchHeap h = cli::prepare_batch_heap(std::size_t(64) << 20);
+    std::vector<char> block(std::size_t(16) << 20, 1); // 16 MiB, below the 32 MiB threshold
+    assert_int_equal(block[12345], 1);
+#if defined(__SANITIZE_ADDRESS__)
+    (void)h;
+#else
+    assert_true(h.reserved >= (std::size_t(64) << 20));
+    const char *top = static_cast<const char *>(sbrk(0));
+    assert_true(block.data() + block.size() <= top);
+    assert_true(block.data() + h.reserved + (std::size_t(2) << 20) >= top); // within the heap's reserve
+    std::string thp;
+    if (std::FILE *f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r")) {
+        char line[128] = {0};
+        if (std::fgets(line, sizeof line, f))
+            thp = line;
+        std::fclose(f);
+    }
+    if (thp.empty() || thp.find("[never]") != std::string::npos)
+        print_message("transparent huge pages unavailable or never: the advice is not checked\n");
+    else
+        assert_true(h.huge_pages);
+#endif
 }
 
 cli::Args parse(std::vector<std::string> words)
@@ -148,6 +252,9 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_index_once_for_any_jobs),
         cmocka_unit_test(the_first_failure_in_order_is_reported),
+        cmocka_unit_test(loops_in_a_row_nested_and_concurrent),
+        cmocka_unit_test(a_forked_child_runs_loops_of_its_own),
+        cmocka_unit_test(batch_heap_reserves_and_advises),
         cmocka_unit_test(jobs_option_forms_and_bounds),
         cmocka_unit_test(progress_line_text),
         cmocka_unit_test(progress_draws_and_erases),
