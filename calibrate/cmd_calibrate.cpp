@@ -273,11 +273,17 @@ int run(int argc, char **argv)
     {
         io::StagedOutput out(written);
         std::string text = result_yaml_head(rep);
-        text += result_yaml_residuals(rep);
         if (!out.direct()) { // a device or a pipe gets nothing before the whole is known
+            // Part by part: the residuals (3 MB at 80 images) are never copied into one string.
             out.write(text);
-            out.sync();
             text.clear();
+            for (std::string &part : result_yaml_residual_parts(rep)) {
+                out.write(part);
+                std::string().swap(part);
+            }
+            out.sync();
+        } else {
+            text += result_yaml_residuals(rep);
         }
         if (opencv.valid())
             rep.opencv = opencv.get(); // rethrows what the re-adjustment threw

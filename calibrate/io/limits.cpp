@@ -1,5 +1,6 @@
 #include "io/limits.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -82,10 +83,17 @@ std::string read_file_bounded(const std::string &path, bool text, const InputLim
     int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0)
         throw InputError(path + ": cannot open for reading (" + std::strerror(errno) + ")");
+    // Read straight into the string, sized from the file's length where it has one (a regular
+    // file), so that the text is neither copied nor grown: each growth of a large string is
+    // fresh memory, and first touches cost more than the read (about 2.5 ms a MB on a virtual
+    // machine that hands pages back to its host). A pipe or device grows by 64 KiB steps.
     std::string out;
-    char buf[65536];
+    size_t used = 0;
+    out.resize(S_ISREG(st.st_mode) && st.st_size > 0 ? size_t(st.st_size) + 1 : size_t(65536));
     for (;;) {
-        ssize_t n = read(fd, buf, sizeof buf);
+        if (used == out.size())
+            out.resize(out.size() + std::max<size_t>(65536, out.size() / 2));
+        ssize_t n = read(fd, &out[used], out.size() - used);
         if (n < 0 && errno == EINTR)
             continue;
         if (n < 0) {
@@ -95,22 +103,24 @@ std::string read_file_bounded(const std::string &path, bool text, const InputLim
         }
         if (n == 0)
             break;
+        const char *chunk = out.data() + used;
         if (text) {
-            const void *z = std::memchr(buf, 0, size_t(n));
+            const void *z = std::memchr(chunk, 0, size_t(n));
             if (z != nullptr) {
                 close(fd);
                 throw InputError(path + ": binary data (a NUL byte at offset " +
-                                 std::to_string(out.size() + size_t(static_cast<const char *>(z) - buf)) +
+                                 std::to_string(used + size_t(static_cast<const char *>(z) - chunk)) +
                                  "), not a text file");
             }
         }
-        if (out.size() + size_t(n) > limits.max_input_bytes) {
+        if (used + size_t(n) > limits.max_input_bytes) {
             close(fd);
             throw InputError(path + ": more than the limit of " + std::to_string(limits.max_input_bytes) +
                              " bytes (raise it with --max-input-bytes)");
         }
-        out.append(buf, size_t(n));
+        used += size_t(n);
     }
+    out.resize(used);
     close(fd);
     return out;
 }

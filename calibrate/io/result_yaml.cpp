@@ -157,19 +157,21 @@ struct FlowMap {
 };
 
 // "residuals:" and its sequence, one map per observed point of the cleaned problem.
-void residuals_text(const CalibrationReport &rep, std::string &out)
+// The residuals section in parts: its key, then each image's entries (an empty list when there
+// are none).
+std::vector<std::string> residual_parts(const CalibrationReport &rep)
 {
     const Statistics &st = rep.result.statistics;
     size_t points = 0;
     for (const auto &im : rep.problem.images)
         points += im.points.size();
-    out += "residuals:\n";
-    // Each image's entries on every core (tens of thousands of numbers to format), appended
-    // in image order: the same bytes as one thread's.
+    // Each image's entries on every core (tens of thousands of numbers to format), kept in
+    // image order: the same bytes as one thread's.
     const size_t m = rep.problem.images.size();
-    std::vector<std::string> chunk(m);
+    std::vector<std::string> chunk(m + 2);
+    chunk[0] = "residuals:\n";
     cli::parallel_for(m, cli::jobs_for_points(points), [&](size_t j) {
-        std::string &text = chunk[j];
+        std::string &text = chunk[j + 1];
         text.reserve(270 * rep.problem.images[j].points.size());
         std::string map_text, id, value;
         map_text.reserve(512);
@@ -204,16 +206,22 @@ void residuals_text(const CalibrationReport &rep, std::string &out)
             text += map_text;
         }
     });
+    if (points == 0)
+        chunk[m + 1] = "   []\n";
+    return chunk;
+}
+
+void residuals_text(const CalibrationReport &rep, std::string &out)
+{
+    std::vector<std::string> parts = residual_parts(rep);
     size_t bytes = 0;
-    for (const auto &c : chunk)
+    for (const auto &c : parts)
         bytes += c.size();
-    out.reserve(out.size() + bytes + 64);
-    for (auto &c : chunk) {
+    out.reserve(out.size() + bytes);
+    for (auto &c : parts) {
         out += c;
         std::string().swap(c);
     }
-    if (points == 0)
-        out += "   []\n";
 }
 
 } // namespace
@@ -224,6 +232,8 @@ std::string file_storage_string(const std::string &s)
     string_text(s, out);
     return out;
 }
+
+std::vector<std::string> result_yaml_residual_parts(const CalibrationReport &rep) { return residual_parts(rep); }
 
 std::string result_yaml_residuals(const CalibrationReport &rep)
 {

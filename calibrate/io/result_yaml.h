@@ -76,6 +76,10 @@ std::string result_yaml_head(const CalibrationReport &report);
 // point id, line, vx, vy in px, redundancy numbers, w-tests), from report.problem and
 // report.result alone (nothing else of the report is read).
 std::string result_yaml_residuals(const CalibrationReport &report);
+// The same section in parts whose concatenation is result_yaml_residuals(report): the key, then
+// the entries of each image in turn, then the empty list's "[]" when there are no points (else
+// an empty part). Written part by part, a large section is never copied whole (3 MB at 80 images).
+std::vector<std::string> result_yaml_residual_parts(const CalibrationReport &report);
 std::string result_yaml_tail(const CalibrationReport &report);
 
 // Writes the report atomically and durably (io/output_file.h: temporary sibling, fsync,

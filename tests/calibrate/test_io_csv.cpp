@@ -4,11 +4,16 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <string>
+#include <thread>
+
+#include <sys/stat.h>
 #include <unistd.h>
+
 
 #include "cli/args.h"
 #include "cli/command.h"
@@ -290,6 +295,54 @@ void scan_csv_views_and_cr_only_observations(void **state)
                          "cr.csv:2403:6: point 'p3' appears twice in image 'i150'"));
 }
 
+// read_file_bounded reads a regular file (sized from its length) and a pipe (grown as it comes)
+// whole, and names a NUL byte by its offset in the file, also when it is past the first block.
+void files_and_pipes_are_read_whole(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/zc_test_read_XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    std::string big;
+    for (int i = 0; big.size() < 300000; i++)
+        big += "line " + std::to_string(i) + ",x,y\n";
+    const std::string file = std::string(dir) + "/a.csv", fifo = std::string(dir) + "/p.csv";
+    {
+        std::FILE *f = std::fopen(file.c_str(), "wb");
+        assert_non_null(f);
+        assert_int_equal(std::fwrite(big.data(), 1, big.size(), f), big.size());
+        std::fclose(f);
+    }
+    assert_true(io::read_file_bounded(file, true) == big);
+    assert_int_equal(mkfifo(fifo.c_str(), 0600), 0);
+    std::signal(SIGPIPE, SIG_IGN); // the reader stops at the NUL and closes the pipe on the writer
+    for (int nul : {0, 1}) {
+        std::string sent = big;
+        if (nul)
+            sent[200001] = '\0';
+        std::thread writer([&] {
+            std::FILE *f = std::fopen(fifo.c_str(), "wb");
+            if (f) {
+                std::fwrite(sent.data(), 1, sent.size(), f);
+                std::fclose(f);
+            }
+        });
+        std::string got, error;
+        try {
+            got = io::read_file_bounded(fifo, true);
+        } catch (const InputError &e) {
+            error = e.what();
+        }
+        writer.join();
+        if (!nul)
+            assert_true(got == big);
+        else if (error.find("a NUL byte at offset 200001") == std::string::npos)
+            fail_msg("'%s'", error.c_str());
+    }
+    std::remove(file.c_str());
+    std::remove(fifo.c_str());
+    rmdir(dir);
+}
+
 } // namespace
 
 int main(void)
@@ -302,6 +355,7 @@ int main(void)
         cmocka_unit_test(a_huge_image_is_refused_from_its_header_within_2_s),
         cmocka_unit_test(parse_real_agrees_with_strtod),
         cmocka_unit_test(scan_csv_views_and_cr_only_observations),
+        cmocka_unit_test(files_and_pipes_are_read_whole),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

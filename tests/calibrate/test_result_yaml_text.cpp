@@ -83,6 +83,10 @@ void residuals_are_cv_file_storage_text(void **state)
     const std::string text = format_result_yaml(rep);
     const std::string section = result_yaml_residuals(rep);
     assert_true(section.compare(0, 11, "residuals:\n") == 0);
+    std::string joined;
+    for (const std::string &part : result_yaml_residual_parts(rep))
+        joined += part;
+    assert_true(joined == section);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos && a < b);
     assert_true(text.substr(a + 1, b - a) == section);
@@ -179,6 +183,10 @@ void no_points_is_an_empty_sequence(void **state)
     const std::string text = format_result_yaml(rep);
     const std::string section = result_yaml_residuals(rep);
     assert_true(section.compare(0, 11, "residuals:\n") == 0);
+    std::string joined;
+    for (const std::string &part : result_yaml_residual_parts(rep))
+        joined += part;
+    assert_true(joined == section);
     const size_t a = text.find("\nresiduals:\n"), b = text.find("\nremoved_blunders:");
     assert_true(a != std::string::npos && b != std::string::npos);
     assert_string_equal(text.substr(a + 1, b - a).c_str(), opencv_text(rep).c_str());
@@ -196,6 +204,15 @@ void head_and_residuals_do_not_read_the_opencv_model(void **state)
     rep.size = {640, 480};
     rep.size_known = true;
     const std::string early = result_yaml_head(rep) + result_yaml_residuals(rep);
+    // calibrate writes the residuals part by part: the key, one part per image, the empty tail
+    const std::vector<std::string> parts = result_yaml_residual_parts(rep);
+    assert_int_equal(parts.size(), rep.problem.images.size() + 2);
+    assert_string_equal(parts.front().c_str(), "residuals:\n");
+    assert_true(parts.back().empty());
+    std::string joined;
+    for (const std::string &part : parts)
+        joined += part;
+    assert_true(joined == result_yaml_residuals(rep));
     assert_true(early.find("\nopencv:") == std::string::npos && early.find("camera_matrix") == std::string::npos);
     rep.opencv.adjusted = true;
     rep.opencv.camera_matrix << 500, 0, 319.5, 0, 501, 239.5, 0, 0, 1;
