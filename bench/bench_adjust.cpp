@@ -35,6 +35,8 @@ extern "C" {
 #include <mrcal/mrcal.h>
 }
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -336,22 +338,28 @@ static double calibrate_process_ms(const Problem &p, double sigma, int repeats, 
             std::fclose(k);
         }
     }
+    // posix_spawn (vfork semantics), not fork: this process holds mrcal's and OpenCV's buffers
+    // (hundreds of MB kept by the mallopt in main), and fork would copy their page tables on
+    // every start, time that is the bench's own and not the command's.
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
     std::vector<double> t;
     for (int r = 0; r < repeats; r++) {
+        const char *argv[] = {zoomcal, "calibrate", "--observations", csv.c_str(), "-o", yaml.c_str(), nullptr};
         const double t0 = now_ns();
-        const pid_t pid = fork();
-        if (pid == 0) {
-            if (std::freopen("/dev/null", "w", stdout) && std::freopen("/dev/null", "w", stderr))
-                execl(zoomcal, zoomcal, "calibrate", "--observations", csv.c_str(), "-o", yaml.c_str(), (char *)nullptr);
-            _exit(127);
-        }
+        pid_t pid = -1;
+        const int e = posix_spawn(&pid, zoomcal, &fa, nullptr, const_cast<char *const *>(argv), environ);
         int status = 0;
-        if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-            std::fprintf(stderr, "bench_adjust: %s calibrate failed (status %d)\n", zoomcal, status);
+        if (e != 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+            std::fprintf(stderr, "bench_adjust: %s calibrate failed (spawn %d, status %d)\n", zoomcal, e, status);
+            posix_spawn_file_actions_destroy(&fa);
             return -1;
         }
         t.push_back((now_ns() - t0) * 1e-6);
     }
+    posix_spawn_file_actions_destroy(&fa);
     std::sort(t.begin(), t.end());
     std::remove(csv.c_str());
     std::remove(yaml.c_str());
