@@ -120,7 +120,15 @@ FW_A := $(if $(FW_OBJS),$(BUILD)/lib/libzcfw.a)
 FW_TOOLS := $(patsubst firmware_tools/tools/%.c,$(BUILD)/bin/%,$(FW_TOOL_SRCS))
 FW_INC := -Ifirmware_tools
 
-CAL_SRCS := $(filter-out calibrate/main.cpp,$(shell find calibrate -name '*.cpp' 2>/dev/null | sort))
+CAL_ALL_SRCS := $(filter-out calibrate/main.cpp,$(shell find calibrate -name '*.cpp' 2>/dev/null | sort))
+# The costliest to compile first (seconds under ASan+UBSan, measured: 27, 21, 16, 10, 8, 6, 5, 5,
+# 4, 4 of about 210 for all 67), so that make starts them while the cores are free and the
+# archive every test program waits for is not held up by one of them started last.
+CAL_HEAVY_SRCS := $(filter $(CAL_ALL_SRCS),calibrate/linalg/dense.cpp calibrate/adjust/opencv_export.cpp \
+	calibrate/adjust/adjustment.cpp calibrate/adjust/initial.cpp calibrate/cmd_calibrate.cpp \
+	calibrate/report/figures.cpp calibrate/table/export_table.cpp calibrate/table/builder.cpp \
+	calibrate/zoom/zoom_grid.cpp calibrate/cmd_simulate.cpp)
+CAL_SRCS := $(CAL_HEAVY_SRCS) $(filter-out $(CAL_HEAVY_SRCS),$(CAL_ALL_SRCS))
 CAL_OBJS := $(CAL_SRCS:%.cpp=$(BUILD)/obj/%.o)
 CAL_A := $(if $(CAL_OBJS),$(BUILD)/lib/libzccalib.a)
 CAL_BIN := $(if $(wildcard calibrate/main.cpp),$(BUILD)/bin/zoomcal)
