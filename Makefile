@@ -281,6 +281,13 @@ test-variants:
 # Leaks inside third-party libraries (lensfun's database) are not the project's: suppressed by
 # name for every sanitized program the tests run (tests/lsan.supp).
 export LSAN_OPTIONS ?= suppressions=$(CURDIR)/tests/lsan.supp:print_suppressions=0
+# AddressSanitizer keeps freed blocks poisoned in a quarantine (256 MB by default) so that a
+# later use of them is caught; the tests run with 32 MB: a block is still caught while it is
+# among the last 32 MB freed (a dangling pointer in a test is used well within that). Each
+# sanitized program otherwise touched up to 256 MB of fresh memory, and on a virtual machine
+# whose first touch of a page costs about 10 us that was a fifth to a third of the sanitized
+# tests' time (test_detect 6.3 -> 4.8 s, its resident memory 896 -> 304 MB).
+export ASAN_OPTIONS ?= quarantine_size_mb=32
 
 TEST_RUNS := $(TEST_BINS:%=%.ran)
 %.ran: % FORCE
