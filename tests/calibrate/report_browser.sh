@@ -7,6 +7,8 @@
 # and the screenshot is not blank (grey-level spread, share of non-white and dark pixels).
 # Skips with a message (exit 0) only when Chromium is absent or cannot start here.
 # Usage: report_browser.sh ZOOMCAL PNG_STATS [KEEP_DIR]
+# PNG_STATS '-': the report's own checks only, no browser (make test's sanitized variant: the
+# browser is not the project's code, and the plain variant runs it).
 set -uo pipefail
 zc=$1
 stats=$2
@@ -43,6 +45,10 @@ if grep -Eiq '<script|<link|<img|<iframe|src=|url\((["'"'"'])?(https?|file):|(xl
     fail "the report refers to outside resources"
 fi
 
+if [ "$stats" = - ]; then
+    echo "report_browser: the report's checks passed ($n figures); the browser checks run in the plain variant"
+    exit 0
+fi
 browser=$(command -v chromium || command -v chromium-browser || true)
 if [ -z "$browser" ]; then
     echo "report_browser: SKIP the browser checks: chromium is not installed (make deps installs it)"
