@@ -293,7 +293,10 @@ TEST_RUNS := $(TEST_BINS:%=%.ran)
 %.ran: % FORCE
 	@ZC_SOURCE_DIR=$(CURDIR) ZC_SHARED_DIR=$(abspath $(CURDIR)/../shared) scripts/run-test.sh "$(BUILD)" $< $@
 
-run-tests: $(TEST_RUNS) $(TEST_EXTRA)
+# The end-to-end checks first: each is one long job (a script running the tool tens of times),
+# started as soon as the tool is linked rather than after every test program, so that the last
+# minute is not one sanitized script running alone.
+run-tests: $(TEST_EXTRA) $(TEST_RUNS)
 	@scripts/test-summary.sh "$(BUILD)" $(TEST_BINS)
 
 FORCE:
