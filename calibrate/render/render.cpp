@@ -174,8 +174,14 @@ cv::Mat render_analog(const Target &t, const Camera &cam, const RenderOptions &o
     const size_t per_row = size_t(W) * size_t(S) * size_t(S);
     cli::parallel_for(size_t(H), cli::jobs_for_points(size_t(H) * per_row), [&](size_t rr) {
         const int r = int(rr);
-        std::vector<zc_real> xy(2 * per_row), uv(2 * per_row);
-        std::vector<char> ok(per_row, 1);
+        // Each thread's row buffers kept from row to row and image to image: allocated afresh
+        // for every row, they were fresh memory each time under AddressSanitizer (its
+        // quarantine), a quarter of the sanitized renders' time in page faults.
+        thread_local std::vector<zc_real> xy, uv;
+        thread_local std::vector<char> ok;
+        xy.resize(2 * per_row);
+        uv.resize(2 * per_row);
+        ok.assign(per_row, 1);
         size_t k = 0;
         for (int c = 0; c < W; c++) {
             // N-rooks pattern (all S^2 samples at distinct x and distinct y, so an edge along
