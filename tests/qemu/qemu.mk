@@ -30,6 +30,11 @@ qemu-test: $(QEMU_ELF)
 	timeout --kill-after=5 $(QEMU_TIMEOUT) qemu-system-arm -M mps2-an386 -nographic -monitor none \
 	  -serial none -semihosting-config enable=on,target=native -kernel $<
 
+# In the plain variant only: the target's code is the same cross-built archive in both (the
+# sanitizers do not apply to it), and the host library that writes the expected vectors is
+# tested under the sanitizers by its own suites.
 ifneq ($(QEMU_SYSTEM_ARM),)
+ifeq ($(SAN),0)
 TEST_EXTRA += qemu-test
+endif
 endif
