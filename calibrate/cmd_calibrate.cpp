@@ -168,7 +168,7 @@ int run(int argc, char **argv)
     const bool strict = args.flag("strict");
 
     cli::prepare_batch_heap();
-    const ObservationSet obs_set = read_observation_set(obs_path);
+    ObservationSet obs_set = read_observation_set(obs_path);
     const auto &obs = obs_set.observations;
     if (obs_set.image_width > 0) {
         // detect records the images' size in OBS.csv; it is the size unless the user says otherwise.
@@ -187,6 +187,9 @@ int run(int argc, char **argv)
     for (const auto &o : obs)
         sigmas_given = sigmas_given || o.sigma > 0;
     adjust::Problem problem = adjust::problem_from_observations(obs, obs_path, r0);
+    // The observations are in the problem now: their memory goes back to the heap for the
+    // adjustment to use (fresh memory is the dearer kind: cli/heap.h).
+    std::vector<Observation>().swap(obs_set.observations);
     adjust::validate(problem, opt);
     size = adjust::image_size_or_extent(problem, size);
     adjust::Parameters init;
