@@ -7,7 +7,6 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "cli/parallel.h"
-#include "io/output_file.h"
 #include "zoomcal/zoomcal.h"
 
 namespace zc {
@@ -156,10 +155,11 @@ struct FlowMap {
     }
 };
 
-// "residuals:" and its sequence, one map per observed point of the cleaned problem.
-// The residuals section in parts: its key, then each image's entries (an empty list when there
-// are none).
-std::vector<std::string> residual_parts(const CalibrationReport &rep)
+} // namespace
+
+// "residuals:" and its sequence, one map per observed point of the cleaned problem, in parts:
+// the key, then each image's entries (an empty list when there are none).
+std::vector<std::string> result_yaml_residual_parts(const CalibrationReport &rep)
 {
     const Statistics &st = rep.result.statistics;
     size_t points = 0;
@@ -211,9 +211,11 @@ std::vector<std::string> residual_parts(const CalibrationReport &rep)
     return chunk;
 }
 
+namespace {
+
 void residuals_text(const CalibrationReport &rep, std::string &out)
 {
-    std::vector<std::string> parts = residual_parts(rep);
+    std::vector<std::string> parts = result_yaml_residual_parts(rep);
     size_t bytes = 0;
     for (const auto &c : parts)
         bytes += c.size();
@@ -233,18 +235,11 @@ std::string file_storage_string(const std::string &s)
     return out;
 }
 
-std::vector<std::string> result_yaml_residual_parts(const CalibrationReport &rep) { return residual_parts(rep); }
-
 std::string result_yaml_residuals(const CalibrationReport &rep)
 {
     std::string text;
     residuals_text(rep, text);
     return text;
-}
-
-void write_result_yaml(const std::string &path, const CalibrationReport &rep)
-{
-    io::write_file_atomic(path, format_result_yaml(rep), true);
 }
 
 std::string format_result_yaml(const CalibrationReport &rep)

@@ -82,11 +82,6 @@ std::string result_yaml_residuals(const CalibrationReport &report);
 std::vector<std::string> result_yaml_residual_parts(const CalibrationReport &report);
 std::string result_yaml_tail(const CalibrationReport &report);
 
-// Writes the report atomically and durably (io/output_file.h: temporary sibling, fsync,
-// rename), so a failed write leaves a previous file byte-identical. InputError naming the
-// path when it cannot be written (disk full, file-size limit, missing folder).
-void write_result_yaml(const std::string &path, const CalibrationReport &report);
-
 // Where a result that is not to replace `path` is written instead: RESULT.yaml with tag
 // "unconverged" -> RESULT.unconverged.yaml (the extension .yaml/.yml replaced, else appended).
 std::string beside_path(const std::string &path, const std::string &tag);

@@ -47,7 +47,8 @@ bool symmetric_eigen(const Eigen::Ref<const Eigen::MatrixXd> &A, Eigen::VectorXd
 Eigen::MatrixXd gram(const Eigen::Ref<const Eigen::MatrixXd> &J);
 
 // A' v (u entries) of A (n x u) and v (n entries), e.g. the gradient J' r of a least-squares
-// cost: column dot products up to 2^18 entries, else Eigen's product. Throws std::invalid_argument when v.size() != A.rows().
+// cost: column dot products up to 2^18 entries, else Eigen's product. Throws
+// std::invalid_argument when v.size() != A.rows().
 Eigen::VectorXd transpose_times(const Eigen::Ref<const Eigen::MatrixXd> &A, const Eigen::Ref<const Eigen::VectorXd> &v);
 
 // A x (n entries) of A (n x u) and x (u entries), e.g. the fitted values of a least-squares
