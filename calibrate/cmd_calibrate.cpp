@@ -2,6 +2,7 @@
 // with data snooping, statistics and an OpenCV export, written to RESULT.yaml.
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
 #include <future>
 #include <system_error>
@@ -14,6 +15,7 @@
 #include "cli/args.h"
 #include "cli/command.h"
 #include "cli/heap.h"
+#include "cli/parallel.h"
 #include "export/read_initial.h"
 #include "io/observations.h"
 #include "io/output_file.h"
@@ -168,6 +170,8 @@ int run(int argc, char **argv)
     const bool strict = args.flag("strict");
 
     cli::prepare_batch_heap();
+    // The loops' threads start now and prepare their heaps while this one reads OBS.csv.
+    cli::start_pool(cli::jobs_for_points(SIZE_MAX));
     ObservationSet obs_set = read_observation_set(obs_path);
     const auto &obs = obs_set.observations;
     if (obs_set.image_width > 0) {
@@ -264,7 +268,10 @@ int run(int argc, char **argv)
     // (io/output_file.h), and removed when anything fails before: the same file as one step
     // after the other. A device or pipe (-o /dev/stdout) is written once, at the end.
     std::future<adjust::OpenCvModel> opencv;
-    auto adjust_opencv = [&] { return adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size); };
+    auto adjust_opencv = [&] {
+        cli::prepare_thread_heap(); // its own arena, as the main heap (cli/heap.h)
+        return adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size);
+    };
     bool opencv_inline = false;
     if (size_known && sr.result.converged) {
         try {

@@ -1,5 +1,7 @@
 #include "cli/parallel.h"
 
+#include "cli/heap.h"
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -85,13 +87,8 @@ public:
         std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
         if (!lock.owns_lock() || busy_)
             return false;
-        try {
-            while (threads_->size() < helpers)
-                threads_->emplace_back([this] { serve(); });
-        } catch (const std::system_error &) {
-            if (threads_->size() < helpers)
-                return false; // no more threads to be had: the caller's own fallback
-        }
+        if (!grow(helpers))
+            return false; // no more threads to be had: the caller's own fallback
         busy_ = true;
         loop_ = &loop;
         wanted_ = helpers;
@@ -110,6 +107,16 @@ public:
         return true;
     }
 
+    // Grows the pool to `helpers` threads now, without a loop for them (start_pool).
+    void start(std::size_t helpers)
+    {
+        if (pid_ != getpid())
+            return;
+        std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
+        if (lock.owns_lock() && !busy_)
+            grow(helpers);
+    }
+
     ~Pool()
     {
         if (pid_ != getpid())
@@ -125,8 +132,20 @@ public:
     }
 
 private:
+    // With mutex_ held: at least `helpers` threads; false when fewer could be started.
+    bool grow(std::size_t helpers)
+    {
+        try {
+            while (threads_->size() < helpers)
+                threads_->emplace_back([this] { serve(); });
+        } catch (const std::system_error &) {
+        }
+        return threads_->size() >= helpers;
+    }
+
     void serve()
     {
+        prepare_thread_heap(); // a batch command's: this thread's arena as its main heap (heap.h)
         std::unique_lock<std::mutex> lock(mutex_);
         std::uint64_t seen = generation_;
         for (;;) {
@@ -155,7 +174,19 @@ private:
     const pid_t pid_ = getpid();
 };
 
+Pool &pool()
+{
+    static Pool p;
+    return p;
+}
+
 } // namespace
+
+void start_pool(int jobs)
+{
+    if (jobs > 1)
+        pool().start(std::size_t(jobs - 1));
+}
 
 void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)> &body)
 {
@@ -168,8 +199,7 @@ void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)
         return;
     }
     Loop loop(n, body);
-    static Pool pool;
-    if (!pool.run(loop, workers - 1)) {
+    if (!pool().run(loop, workers - 1)) {
         std::vector<std::thread> threads;
         threads.reserve(workers - 1);
         for (std::size_t t = 1; t < workers; t++)

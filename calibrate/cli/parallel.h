@@ -19,6 +19,12 @@ int jobs_option(const Args &args);
 // run (jobs = 1) reports.
 void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)> &body);
 
+// Starts the threads that parallel_for keeps between loops (up to `jobs` - 1 of them, the
+// caller being the last) now, ahead of the first loop: a batch command calls it at its start so
+// that they are ready, their heaps prepared (cli/heap.h), while it reads its input. Best effort
+// (where no thread can be started, the loops start their own as before); nothing for jobs <= 1.
+void start_pool(int jobs);
+
 // Threads for a loop over the images of a problem with `points` observed points in all (the
 // adjustment, its initial values, its statistics and RESULT.yaml): 1 below 2,000 points, where
 // the threads' start-up would dominate, else every core, at most 8.

@@ -1,6 +1,7 @@
 // The host tool's parallel loop (cli/parallel.h: -j N) and progress line (cli/progress.h).
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
@@ -135,12 +136,52 @@ void a_forked_child_runs_loops_of_its_own(void **)
     assert_int_equal(WEXITSTATUS(status), 0);
 }
 
+// Transparent huge pages enabled (always or madvise).
+[[maybe_unused]] bool huge_pages_enabled()
+{
+    std::string thp;
+    if (std::FILE *f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r")) {
+        char line[128] = {0};
+        if (std::fgets(line, sizeof line, f))
+            thp = line;
+        std::fclose(f);
+    }
+    return !thp.empty() && thp.find("[never]") == std::string::npos;
+}
+
+// The VmFlags line of the mapping of /proc/self/smaps that holds `p`; empty when none does.
+[[maybe_unused]] std::string vm_flags_of(const void *p)
+{
+    const auto at = reinterpret_cast<std::uintptr_t>(p);
+    std::FILE *f = std::fopen("/proc/self/smaps", "r");
+    if (!f)
+        return "";
+    char line[512];
+    bool inside = false;
+    std::string flags;
+    while (std::fgets(line, sizeof line, f)) {
+        unsigned long long a = 0, b = 0;
+        char dash = 0;
+        if (std::sscanf(line, "%llx%c%llx", &a, &dash, &b) == 3 && dash == '-')
+            inside = a <= at && at < b;
+        else if (inside && std::strncmp(line, "VmFlags:", 8) == 0) {
+            flags = line;
+            break;
+        }
+    }
+    std::fclose(f);
+    return flags;
+}
+
 // prepare_batch_heap: the heap grows by the reserve at once (address space), a block below the
 // mmap threshold then comes from inside it, and huge pages are advised exactly where the kernel
-// has transparent huge pages enabled. Under AddressSanitizer malloc is the sanitizer's, not
-// glibc's heap: only that nothing breaks is checked.
+// has transparent huge pages enabled, with the heap's use starting at a 2 MiB boundary (the pad
+// below it at most 2 MiB + 64 KiB). Before it, prepare_thread_heap does nothing. Under
+// AddressSanitizer malloc is the sanitizer's, not glibc's heap: only that nothing breaks is
+// checked.
 void batch_heap_reserves_and_advises(void **)
 {
+    assert_false(cli::prepare_thread_heap());
     const cli::BatchHeap h = cli::prepare_batch_heap(std::size_t(64) << 20);
     std::vector<char> block(std::size_t(16) << 20, 1); // 16 MiB, below the 32 MiB threshold
     assert_int_equal(block[12345], 1);
@@ -151,17 +192,41 @@ void batch_heap_reserves_and_advises(void **)
     const char *top = static_cast<const char *>(sbrk(0));
     assert_true(block.data() + block.size() <= top);
     assert_true(block.data() + h.reserved + (std::size_t(2) << 20) >= top); // within the heap's reserve
-    std::string thp;
-    if (std::FILE *f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r")) {
-        char line[128] = {0};
-        if (std::fgets(line, sizeof line, f))
-            thp = line;
-        std::fclose(f);
-    }
-    if (thp.empty() || thp.find("[never]") != std::string::npos)
+    if (!huge_pages_enabled()) {
         print_message("transparent huge pages unavailable or never: the advice is not checked\n");
-    else
-        assert_true(h.huge_pages);
+        return;
+    }
+    assert_true(h.huge_pages);
+    assert_true(h.padded > (std::size_t(64) << 10) && h.padded <= (std::size_t(2112) << 10));
+    assert_true(vm_flags_of(block.data()).find(" hg") != std::string::npos);
+#endif
+}
+
+// prepare_thread_heap, on a thread started after prepare_batch_heap (the test above): the
+// thread's own arena is advised for huge pages (its blocks lie in a mapping flagged hg), once:
+// a second call finds it advised. Under AddressSanitizer (no glibc arenas) it does nothing.
+void thread_heap_advised_after_batch_heap(void **)
+{
+    bool first = false, second = false;
+    std::string flags;
+    std::thread t([&] {
+        first = cli::prepare_thread_heap();
+        second = cli::prepare_thread_heap();
+        std::vector<char> block(std::size_t(4) << 20, 1);
+        flags = vm_flags_of(block.data());
+    });
+    t.join();
+#if defined(__SANITIZE_ADDRESS__)
+    assert_false(first);
+    assert_false(second);
+#else
+    if (!huge_pages_enabled()) {
+        print_message("transparent huge pages unavailable or never: the advice is not checked\n");
+        return;
+    }
+    assert_true(first);
+    assert_true(second);
+    assert_true(flags.find(" hg") != std::string::npos);
 #endif
 }
 
@@ -255,6 +320,7 @@ int main()
         cmocka_unit_test(loops_in_a_row_nested_and_concurrent),
         cmocka_unit_test(a_forked_child_runs_loops_of_its_own),
         cmocka_unit_test(batch_heap_reserves_and_advises),
+        cmocka_unit_test(thread_heap_advised_after_batch_heap),
         cmocka_unit_test(jobs_option_forms_and_bounds),
         cmocka_unit_test(progress_line_text),
         cmocka_unit_test(progress_draws_and_erases),
