@@ -17,15 +17,16 @@ bool blank(char c) { return c == ' ' || c == '\t'; }
 } // namespace
 
 void scan_csv(std::string_view text, const std::string &source, const InputLimits &limits,
-              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments)
+              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments,
+              int first_line)
 {
     if (text.size() > limits.max_input_bytes)
         throw InputError(source + ": " + std::to_string(text.size()) + " bytes, more than the limit of " +
                          std::to_string(limits.max_input_bytes) + " (raise it with --max-input-bytes)");
     size_t i = 0;
-    if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0)
+    if (first_line <= 1 && text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0)
         i = 3; // UTF-8 byte-order mark
-    int line = 1;
+    int line = first_line > 1 ? first_line : 1;
     size_t line_start = i; // offset of the current line's first byte (for columns)
     auto col = [&](size_t at) { return int(at - line_start) + 1; };
     const size_t n = text.size();

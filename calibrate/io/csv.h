@@ -53,8 +53,13 @@ struct CsvRecordView {
 // record: `on_record` is called for each record in order (what it throws propagates), and the
 // comments are appended to `*comments` (may be null). For large files (OBS.csv of tens of
 // thousands of observations), where a std::string per field costs more than the parsing.
+// `first_line` > 1: `text` is the part of a file that starts at the beginning of that line
+// (read on its own, in parallel with the part before it): lines are numbered from it, and a
+// UTF-8 byte-order mark is skipped only at line 1. The record limit then counts this part's
+// records only.
 void scan_csv(std::string_view text, const std::string &source, const InputLimits &limits,
-              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments);
+              const std::function<void(const CsvRecordView &)> &on_record, std::vector<CsvComment> *comments,
+              int first_line = 1);
 
 // csv_image_size over comments alone (the same rules and messages).
 void csv_image_size(const std::vector<CsvComment> &comments, const std::string &source, int *width, int *height);

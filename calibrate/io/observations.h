@@ -37,7 +37,12 @@ struct ObservationSet {
 // repeated within one image.
 // Also refused: more images than io::input_limits().max_images, the CSV limits (io/csv.h), a
 // malformed or contradictory image_size comment, a sigma whose weight 1/sigma^2 is not finite.
+// A large file (256 KiB and more, no quoted field, the header in its first half, two cores or
+// more) is read in two parts at once, the second from a line's beginning near the middle: the
+// same observations, limits and first error as one reading from the top.
 ObservationSet parse_observation_set(const std::string &text, const std::string &source);
+// Whether parse_observation_set reads `text` in two parts (above).
+bool observations_read_in_parts(const std::string &text);
 std::vector<Observation> parse_observations(const std::string &text, const std::string &source);
 
 // Reads a file with parse_observation_set (bounded by io::input_limits()); an unreadable file,

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -343,6 +344,97 @@ void files_and_pipes_are_read_whole(void **state)
     rmdir(dir);
 }
 
+
+// A large OBS.csv is read in two parts at once (io/observations.h): the same observations, line
+// numbers, image size and first error as one reading from the top. The reference is the same
+// file with one field quoted, which is read in one part. Line ends mixed (LF, CRLF, CR), a
+// comment in each half.
+void a_large_file_read_in_two_parts_as_in_one(void **state)
+{
+    (void)state;
+    std::vector<std::string> rows;
+    for (int j = 0; j < 40; j++)
+        for (int k = 0; k < 144; k++) {
+            char row[160];
+            std::snprintf(row, sizeof row, "img%d,p%d_%d,%d,%d,0,%.9f,%.9f,0.2", j, k / 12, k % 12, 40 * (k % 12),
+                          40 * (k / 12), 100 + 3.25 * k + j, 90 + 2.5 * k - j);
+            rows.push_back(row);
+        }
+    // image_size before the header, a note in the second half; rows[i] is on line i + 4.
+    auto text_of = [&](const std::vector<std::string> &r, bool quoted) {
+        std::string t = "# zoomcal observations\n# image_size: 700x700\nimage,point,X,Y,Z,x,y,sigma\n";
+        for (size_t i = 0; i < r.size(); i++) {
+            std::string row = r[i];
+            if (quoted && i == 0)
+                row = "\"" + row.substr(0, row.find(',')) + "\"" + row.substr(row.find(','));
+            t += row;
+            t += i % 7 == 3 ? "\r\n" : i % 11 == 5 ? "\r" : "\n";
+            if (i == 4000)
+                t += "# a note\n";
+        }
+        return t;
+    };
+    const std::string whole = text_of(rows, false), one = text_of(rows, true);
+    assert_true(whole.size() > (size_t(256) << 10));
+    assert_false(observations_read_in_parts(one));
+    if (!observations_read_in_parts(whole)) {
+        print_message("one core: the file is read in one part, nothing to compare\n");
+        return;
+    }
+    const ObservationSet a = parse_observation_set(whole, "big.csv"), b = parse_observation_set(one, "big.csv");
+    assert_int_equal(a.observations.size(), rows.size());
+    assert_int_equal(b.observations.size(), rows.size());
+    assert_int_equal(a.image_width, 700);
+    assert_int_equal(a.image_height, 700);
+    for (size_t i = 0; i < rows.size(); i++) {
+        const Observation &x = a.observations[i], &y = b.observations[i];
+        assert_true(x.image == y.image && x.point == y.point);
+        assert_int_equal(x.line, y.line);
+        assert_true(x.X == y.X && x.Y == y.Y && x.Z == y.Z && x.x == y.x && x.y == y.y && x.sigma == y.sigma);
+    }
+    // Line numbers past the note and the CR-only ends: the last row is on line 5,760 + 3 + 1.
+    assert_int_equal(a.observations.back().line, int(rows.size()) + 4);
+
+    // The same first error either way; each case changes rows of the first half (before row
+    // 2,880) and of the second. A duplicate across the halves comes before a later bad number,
+    // a bad number before a later duplicate, the first half's error before everything.
+    struct Case {
+        const char *what;
+        std::vector<std::pair<size_t, std::string>> edits;
+        size_t max_images;
+    };
+    const std::vector<Case> cases = {
+        {"a bad number in the second half", {{4500, "img31,p3_3,120,120,0,1x5,2,0.2"}}, 100000},
+        {"a point of the first half again", {{4500, "img2,p0_1,0,0,0,1,2,0.2"}}, 100000},
+        {"a point of the second half again", {{4600, "img31,p3_3,0,0,0,1,2,0.2"}}, 100000},
+        {"a duplicate before a bad number", {{4400, "img2,p0_1,0,0,0,1,2,0.2"}, {4500, "x,y,1,2,3,4,q,0.2"}}, 100000},
+        {"a bad number before a duplicate", {{4400, "x,y,1,2,3,4,q,0.2"}, {4500, "img2,p0_1,0,0,0,1,2,0.2"}}, 100000},
+        {"seven fields in the second half", {{5000, "img34,p9_9,1,2,3,4,5"}}, 100000},
+        {"an empty point in the second half", {{5000, "img34,,1,2,3,4,5,0.2"}}, 100000},
+        {"errors in both halves", {{100, "img0,p0_0,0,0,0,1,2,0.2"}, {5000, "img34,,1,2,3,4,5,0.2"}}, 100000},
+        {"a NUL byte in the second half", {{5100, std::string("img35,p0_0,0,0,0,1,2,0.\0", 24)}}, 100000},
+        {"a second image size in the second half", {{3000, "# image_size: 640x480"}}, 100000},
+        {"the image limit reached in the second half", {}, 30},
+        {"the image limit reached in the second half, a later bad number", {{5500, "q,q,q,1,2,3,4,0.2"}}, 30},
+    };
+    for (const Case &c : cases) {
+        std::vector<std::string> r = rows;
+        for (const auto &e : c.edits)
+            r[e.first] = e.second;
+        const size_t keep = io::input_limits().max_images;
+        io::input_limits().max_images = c.max_images;
+        const std::string t2 = text_of(r, false), t1 = text_of(r, true);
+        const bool parts = observations_read_in_parts(t2);
+        const std::string e2 = error_of([&] { parse_observation_set(t2, "big.csv"); });
+        const std::string e1 = error_of([&] { parse_observation_set(t1, "big.csv"); });
+        io::input_limits().max_images = keep;
+        if (e1.empty() || e1 != e2 || !parts)
+            std::printf("%s: in two parts (%d) '%s', in one '%s'\n", c.what, int(parts), e2.c_str(), e1.c_str());
+        assert_true(parts);
+        assert_false(e1.empty());
+        assert_string_equal(e2.c_str(), e1.c_str());
+    }
+}
 } // namespace
 
 int main(void)
@@ -356,6 +448,7 @@ int main(void)
         cmocka_unit_test(parse_real_agrees_with_strtod),
         cmocka_unit_test(scan_csv_views_and_cr_only_observations),
         cmocka_unit_test(files_and_pipes_are_read_whole),
+        cmocka_unit_test(a_large_file_read_in_two_parts_as_in_one),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
