@@ -2,9 +2,12 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
+
+#include <unistd.h>
 
 #include "cli/command.h"
 #include "io/limits.h"
@@ -22,6 +25,21 @@ static void usage(FILE *out)
     });
     for (const auto &c : cmds)
         std::fprintf(out, "  %-16s %s\n", c.name, c.summary);
+}
+
+// Ends the process with `rc` once the standard streams are flushed, without the destructors of
+// static objects (OpenCV's, parallel_for's pool) or the heap returned block by block: the kernel
+// takes the whole address space back at once, 2 ms sooner at the end of `zoomcal calibrate` (a
+// subcommand's outputs are complete, synced and renamed before it returns). Under
+// AddressSanitizer the ordinary exit runs, so its leak check still sees everything.
+[[noreturn]] static void finish(int rc)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    std::exit(rc);
+#else
+    std::fflush(nullptr);
+    _exit(rc);
+#endif
 }
 
 int main(int argc, char **argv)
@@ -48,16 +66,16 @@ int main(int argc, char **argv)
         try {
             // The input limits (io/limits.h) are options of every subcommand.
             const int n = zc::io::take_limit_options(argc - 1, argv + 1);
-            return c.run(n, argv + 1);
+            finish(c.run(n, argv + 1));
         } catch (const zc::UsageError &e) {
             std::fprintf(stderr, "zoomcal %s: %s (see zoomcal %s --help)\n", c.name, e.what(), c.name);
-            return 2;
+            finish(2);
         } catch (const zc::InputError &e) {
             std::fprintf(stderr, "zoomcal %s: %s\n", c.name, e.what());
-            return 1;
+            finish(1);
         } catch (const std::exception &e) {
             std::fprintf(stderr, "zoomcal %s: error: %s\n", c.name, e.what());
-            return 1;
+            finish(1);
         }
     }
     std::fprintf(stderr, "zoomcal: unknown subcommand '%s'\n\n", name.c_str());

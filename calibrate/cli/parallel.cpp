@@ -203,7 +203,10 @@ void parallel_for(std::size_t n, int jobs, const std::function<void(std::size_t)
         std::vector<std::thread> threads;
         threads.reserve(workers - 1);
         for (std::size_t t = 1; t < workers; t++)
-            threads.emplace_back([&loop] { loop.work(); });
+            threads.emplace_back([&loop] {
+                prepare_thread_heap(); // an arena used before is found at once (cli/heap.h)
+                loop.work();
+            });
         loop.work();
         for (std::thread &t : threads)
             t.join();
