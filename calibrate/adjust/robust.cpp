@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "adjust/collinearity.h"
 #include "cli/parallel.h"
@@ -105,10 +106,15 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
                     return false;
         return true;
     };
-    if (moderate_at())
+    const bool plain = moderate_at();
+    if (plain)
         for (size_t j = 0; j < problem.images.size(); j++)
             for (size_t i = 0; i < problem.images[j].points.size(); i++)
                 w.images[j].points[i].weight = problem.images[j].points[i].weight;
+    // That first round is then the data snooping's own first adjustment (every point at its
+    // weight, the snooping's options, statistics included): when no later round follows and no
+    // point is set aside, the snooping goes on from it instead of adjusting again.
+    std::optional<Result> first;
     // Iteratively reweighted: the first round adjusts to convergence, each later one takes one
     // Gauss-Newton step at the new weights (the fixed point is the same). The rounds end when a
     // reweighting moves the estimate by less than the adjustment's convergence tolerance
@@ -122,11 +128,19 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
             Options rr = ro;
             if (round > 0)
                 rr.max_iterations = 1;
+            if (round == 0 && plain) {
+                rr = options;
+                rr.statistics = true;
+            }
             Result r = round == 0 ? adjust(w, p, rr) : adjust_known_ids(w, p, rr);
             if (!r.parameters.intrinsics.allFinite())
                 break;
             p = r.parameters;
             settled = round > 0 && r.converged && r.iterations == 1;
+            if (round == 0 && plain)
+                first = std::move(r);
+            else
+                first.reset();
         } catch (const InputError &) {
             break; // not separable at these weights, a point behind the camera: keep the last estimate
         }
@@ -171,7 +185,8 @@ SnoopingResult adjust_robustly(const Problem &problem, const Parameters &initial
         n_aside++;
     }
     if (n_aside == 0)
-        return adjust_with_data_snooping(problem, p, options, snooping);
+        return first ? data_snooping_from(problem, std::move(*first), options, snooping)
+                     : adjust_with_data_snooping(problem, p, options, snooping);
 
     // 3 and 4: snooping without the points set aside; take back those the final adjustment
     // accepts, until none is taken back.

@@ -24,18 +24,57 @@ double family_wise_critical(double alpha, int tests)
     return 0.5 * (lo + hi);
 }
 
-SnoopingResult adjust_with_data_snooping(const Problem &problem, const Parameters &initial, const Options &options,
-                                         const SnoopingOptions &snooping)
+namespace {
+
+void check_options(const SnoopingOptions &snooping)
 {
     if (snooping.critical != 0 && !(std::isfinite(snooping.critical) && snooping.critical > 0))
         throw InputError("data snooping: the critical value must be a finite number > 0");
     if (snooping.critical == 0 && !(snooping.alpha > 0 && snooping.alpha < 1))
         throw InputError("data snooping: alpha must be in (0, 1)");
+}
+
+// The tests and removals after the first adjustment (out.result, out.cleaned set).
+void snoop(const Problem &problem, const Options &opt, const SnoopingOptions &snooping, SnoopingResult &out);
+
+} // namespace
+
+SnoopingResult adjust_with_data_snooping(const Problem &problem, const Parameters &initial, const Options &options,
+                                         const SnoopingOptions &snooping)
+{
+    check_options(snooping);
     SnoopingResult out;
     out.cleaned = problem;
     Options opt = options;
     opt.statistics = true;
     out.result = adjust(out.cleaned, initial, opt);
+    snoop(problem, opt, snooping, out);
+    return out;
+}
+
+SnoopingResult data_snooping_from(const Problem &problem, Result first, const Options &options,
+                                  const SnoopingOptions &snooping)
+{
+    check_options(snooping);
+    const auto &pts = first.statistics.points;
+    bool complete = pts.size() == problem.images.size();
+    for (size_t j = 0; complete && j < pts.size(); j++)
+        complete = pts[j].size() == problem.images[j].points.size();
+    if (!complete)
+        throw std::invalid_argument("data_snooping_from: the first adjustment has no statistics for every point");
+    SnoopingResult out;
+    out.cleaned = problem;
+    out.result = std::move(first);
+    Options opt = options;
+    opt.statistics = true;
+    snoop(problem, opt, snooping, out);
+    return out;
+}
+
+namespace {
+
+void snoop(const Problem &problem, const Options &opt, const SnoopingOptions &snooping, SnoopingResult &out)
+{
     out.first = out.result;
     out.tests = out.result.statistics.equations;
     out.family_wise = snooping.critical == 0;
@@ -106,7 +145,8 @@ SnoopingResult adjust_with_data_snooping(const Problem &problem, const Parameter
         }
         out.result = adjust_known_ids(out.cleaned, out.result.parameters, opt); // a subset of the first
     }
-    return out;
 }
+
+} // namespace
 
 } // namespace zc::adjust

@@ -61,4 +61,11 @@ double family_wise_critical(double alpha, int tests);
 SnoopingResult adjust_with_data_snooping(const Problem &problem, const Parameters &initial, const Options &options,
                                          const SnoopingOptions &snooping = {});
 
+// The same, from `first`: the adjustment of `problem` (every point, with statistics) already
+// done with these options, as adjust_with_data_snooping would do it first (adjust/robust.cpp:
+// when no point needs holding back, its least squares is that adjustment). Throws
+// std::invalid_argument when `first` has no statistics for every point of `problem`.
+SnoopingResult data_snooping_from(const Problem &problem, Result first, const Options &options,
+                                  const SnoopingOptions &snooping = {});
+
 } // namespace zc::adjust

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <random>
 #include <set>
+#include <stdexcept>
 
 #include "adjust/from_observations.h"
 #include "adjust/initial.h"
@@ -163,12 +164,51 @@ void initial_values_ignore_gross_blunders(void **state)
     assert_true(std::fabs(init.intrinsics(Y0) - 236.8) < 10);
 }
 
+
+// On clean data every point is moderate at the initial values, so the robust pass's first round
+// is the data snooping's own first adjustment (adjust/robust.cpp) and the snooping goes on from
+// it: the result is bitwise that of adjust_with_data_snooping from the same initial values
+// (the robust pass adds nothing, not even an iteration). data_snooping_from refuses a first
+// adjustment without statistics for every point.
+void clean_data_snoop_from_the_first_round(void **state)
+{
+    (void)state;
+    std::mt19937_64 rng(23);
+    const std::vector<Observation> clean = demo_observations(rng);
+    Problem p = problem_from_observations(clean, "OBS.csv", 200);
+    Options opt;
+    opt.fixed.intrinsics(P3) = true;
+    validate(p, opt);
+    const Parameters init = initial_values(p, {640, 480});
+    const SnoopingResult robust = adjust_robustly(p, init, opt);
+    const SnoopingResult plain = adjust_with_data_snooping(p, init, opt);
+    assert_int_equal(robust.removed.size(), plain.removed.size());
+    assert_int_equal(robust.result.iterations, plain.result.iterations);
+    assert_true((robust.result.parameters.intrinsics.array() == plain.result.parameters.intrinsics.array()).all());
+    assert_int_equal(robust.result.parameters.poses.size(), plain.result.parameters.poses.size());
+    for (size_t j = 0; j < plain.result.parameters.poses.size(); j++)
+        assert_true((robust.result.parameters.poses[j].array() == plain.result.parameters.poses[j].array()).all());
+    assert_true(robust.result.statistics.sigma0 == plain.result.statistics.sigma0);
+    assert_true(robust.first.statistics.sigma0 == plain.first.statistics.sigma0);
+
+    Options no_stats = opt;
+    no_stats.statistics = false;
+    Result bare = zc::adjust::adjust(p, init, no_stats);
+    bool refused = false;
+    try {
+        data_snooping_from(p, bare, opt);
+    } catch (const std::invalid_argument &) {
+        refused = true;
+    }
+    assert_true(refused);
+}
 } // namespace
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(initial_values_ignore_gross_blunders),
+        cmocka_unit_test(clean_data_snoop_from_the_first_round),
         cmocka_unit_test(fifty_blunder_trials_recover_the_clean_calibration),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
