@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <future>
 #include <system_error>
+#include <utility>
 
 #include "adjust/from_observations.h"
 #include "adjust/initial.h"
@@ -212,13 +213,15 @@ int run(int argc, char **argv)
     // Robust against gross blunders (adjust/robust.h): a robust first pass sets them aside, then
     // the least squares and the data snooping run as usual.
     adjust::SnoopingResult sr = adjust::adjust_robustly(problem, init, opt, snoop);
-    const auto &st = sr.result.statistics;
-    const auto &P = sr.result.parameters.intrinsics;
 
+    // The report takes the cleaned problem and the result over (no copy: a megabyte each at 80
+    // images); from here on they are rep.problem and rep.result.
     CalibrationReport rep;
     rep.source = obs_path;
-    rep.problem = sr.cleaned;
-    rep.result = sr.result;
+    rep.problem = std::move(sr.cleaned);
+    rep.result = std::move(sr.result);
+    const auto &st = rep.result.statistics;
+    const auto &P = rep.result.parameters.intrinsics;
     rep.removed = sr.removed;
     rep.fixed = opt.fixed;
     rep.size = size;
@@ -258,7 +261,7 @@ int run(int argc, char **argv)
         rep.warnings.push_back(fmt("fx = %.6g, fy = %.6g: not a physical camera", P(adjust::FX), P(adjust::FY)));
 
     const bool rejected = strict && !rep.warnings.empty();
-    const std::string written = !sr.result.converged ? beside_path(output, "unconverged")
+    const std::string written = !rep.result.converged ? beside_path(output, "unconverged")
                                 : rejected           ? beside_path(output, "rejected")
                                                      : output;
     // The OpenCV re-adjustment on a thread of its own while this one formats RESULT.yaml's head
@@ -270,10 +273,10 @@ int run(int argc, char **argv)
     std::future<adjust::OpenCvModel> opencv;
     auto adjust_opencv = [&] {
         cli::prepare_thread_heap(); // its own arena, as the main heap (cli/heap.h)
-        return adjust::adjust_opencv(sr.cleaned, sr.result.parameters, opt.fixed, size);
+        return adjust::adjust_opencv(rep.problem, rep.result.parameters, opt.fixed, size);
     };
     bool opencv_inline = false;
-    if (size_known && sr.result.converged) {
+    if (size_known && rep.result.converged) {
         try {
             opencv = std::async(std::launch::async, adjust_opencv);
         } catch (const std::system_error &) {
@@ -307,8 +310,8 @@ int run(int argc, char **argv)
     std::printf("%s: %zu images, %d equations, %d unknowns, redundancy %d (q = %.3f)\n", obs_path.c_str(),
                 problem.images.size(), st.equations, st.unknowns, st.redundancy, st.relative_redundancy);
     std::printf("%s after %d iteration%s; sigma0 = %.4f, rms = %.4f px; %zu blunder(s) removed\n",
-                sr.result.converged ? "converged" : "NOT converged", sr.result.iterations,
-                sr.result.iterations == 1 ? "" : "s", st.sigma0, st.rms,
+                rep.result.converged ? "converged" : "NOT converged", rep.result.iterations,
+                rep.result.iterations == 1 ? "" : "s", st.sigma0, st.rms,
                 sr.removed.size());
     if (snooping) {
         if (sr.family_wise)
@@ -347,7 +350,7 @@ int run(int argc, char **argv)
     }
     for (const auto &w : rep.warnings)
         std::fprintf(stderr, "zoomcal calibrate: warning: %s\n", w.c_str());
-    if (!sr.result.converged) {
+    if (!rep.result.converged) {
         std::fprintf(stderr, "zoomcal calibrate: the adjustment did not converge: wrote %s, %s left as it was\n",
                      written.c_str(), output.c_str());
         return 1;

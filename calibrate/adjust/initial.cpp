@@ -31,7 +31,7 @@ Eigen::MatrixXd world_points(const Problem &problem)
     std::map<std::string, Eigen::Vector3d> uniq;
     for (const auto &im : problem.images)
         for (const auto &pt : im.points)
-            uniq.emplace(pt.point, pt.X);
+            uniq.try_emplace(pt.point, pt.X); // no node made for a point already seen
     Eigen::MatrixXd M(uniq.size(), 3);
     int r = 0;
     for (const auto &u : uniq)
@@ -270,11 +270,13 @@ ImageSize image_size_or_extent(const Problem &problem, ImageSize given)
     return s;
 }
 
-bool target_is_planar(const Problem &problem)
-{
-    Eigen::MatrixXd pts = world_points(problem);
-    return pts.rows() < 4 || fit_plane(pts).flatness < 1e-6;
-}
+namespace {
+
+bool is_planar(const Eigen::MatrixXd &pts) { return pts.rows() < 4 || fit_plane(pts).flatness < 1e-6; }
+
+} // namespace
+
+bool target_is_planar(const Problem &problem) { return is_planar(world_points(problem)); }
 
 Parameters initial_values(const Problem &problem, ImageSize size)
 {
@@ -286,7 +288,7 @@ Parameters initial_values(const Problem &problem, ImageSize size)
     std::vector<std::vector<char>> inlier(m);
     for (size_t j = 0; j < m; j++)
         inlier[j].assign(problem.images[j].points.size(), 1);
-    const bool planar = target_is_planar(problem);
+    const bool planar = is_planar(pts);
     if (planar) {
         PlaneFit plane = fit_plane(pts);
         std::vector<std::vector<cv::Point3f>> obj(m);
