@@ -63,6 +63,7 @@ struct Outcome {
     double ns = 0, rms = 0;
     double init_ns = 0; // initial_values() (and for mrcal the conversion to its convention), included in ns
     int iterations = 0; // zoomcal only
+    double opt_median_ns = 0; // mrcal only: the median over the repeats of mrcal_optimize alone
     double err[4] = {0, 0, 0, 0}; // fx, fy, x0, y0 minus truth, px
 };
 
@@ -228,6 +229,7 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
     std::vector<mrcal_pose_t> poses(m);
     std::vector<mrcal_point3_t> pts;
     std::vector<mrcal_point3_t> pool_run;
+    std::vector<double> opt_ns;
     for (int rep = 0; rep < repeats; rep++) {
         pts = points;
         pool_run = pool;
@@ -258,6 +260,7 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
             planar ? m : 0, planar ? 0 : int(op.size()), planar ? pool_run.data() : nullptr, &model, imagersize, sel,
             &constants, kSpacing, kGrid, kGrid, false, false);
         const double t2 = now_ns();
+        opt_ns.push_back(t2 - t1);
         if (t2 - t0 < o.ns) {
             o.ns = t2 - t0;
             o.init_ns = t1 - t0;
@@ -266,6 +269,8 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
         if (!(o.rms >= 0) || st.Noutliers != 0)
             std::fprintf(stderr, "mrcal: rms %g, %d outliers\n", o.rms, st.Noutliers);
     }
+    std::sort(opt_ns.begin(), opt_ns.end());
+    o.opt_median_ns = opt_ns.empty() ? 0 : opt_ns[opt_ns.size() / 2];
     // rms recomputed by cv::projectPoints from mrcal's solution: the definition is the same
     // for all three (sqrt of the mean over points of vx^2 + vy^2).
     std::vector<std::vector<cv::Point3f>> obj;
@@ -309,7 +314,8 @@ static Outcome run_mrcal(const Problem &p, const simulate::Camera &cam, bool dis
 // `zoomcal calibrate` as a whole process (start, read OBS.csv, initial values, adjust, robust
 // start, data snooping, the OpenCV re-adjustment, write RESULT.yaml) on the observations of `p`,
 // written with their sigma: median wall time of `repeats` runs, ms; -1 when it fails.
-static double calibrate_process_ms(const Problem &p, double sigma, int repeats, const char *zoomcal)
+static double calibrate_process_ms(const Problem &p, double sigma, int repeats, const char *zoomcal,
+                                   double *best_ms = nullptr)
 {
     std::vector<Observation> obs;
     for (const auto &im : p.images)
@@ -361,6 +367,8 @@ static double calibrate_process_ms(const Problem &p, double sigma, int repeats, 
     }
     posix_spawn_file_actions_destroy(&fa);
     std::sort(t.begin(), t.end());
+    if (best_ms)
+        *best_ms = t.front();
     std::remove(csv.c_str());
     std::remove(yaml.c_str());
     rmdir(dir);
@@ -423,15 +431,20 @@ int main(int, char **argv)
                     // mrcal's optimizer alone on the same data.
                     std::string zc_bin = argv[0];
                     zc_bin = zc_bin.substr(0, zc_bin.find_last_of('/') + 1) + "../bin/zoomcal";
-                    const double proc = access(zc_bin.c_str(), X_OK) == 0 ? calibrate_process_ms(p, 0.2, 5, zc_bin.c_str()) : -1;
+                    double proc_best = -1;
+                    const double proc = access(zc_bin.c_str(), X_OK) == 0
+                                            ? calibrate_process_ms(p, 0.2, 5, zc_bin.c_str(), &proc_best)
+                                            : -1;
                     // mrcal's figure is best of 5; r.ns includes zoomcal's initial values (its
                     // seed), r.ns - r.init_ns is mrcal_optimize alone.
                     const double mr_opt = (r.ns - r.init_ns) * 1e-6, mr_all = r.ns * 1e-6;
                     if (proc > 0)
                         std::printf("%-11s %-7s %3d  zoomcal calibrate as a process (start, read, adjust, snoop, OpenCV "
-                                    "re-adjustment, write): %.1f ms median of 5; mrcal's optimizer alone %.1f ms "
-                                    "(%.1f ms with the initial values); process/mrcal %.2f (%.2f)\n",
-                                    "board12x12", "5-term", m, proc, mr_opt, mr_all, proc / mr_opt, proc / mr_all);
+                                    "re-adjustment, write): %.1f ms median of 5 (best %.1f); mrcal's optimizer alone "
+                                    "%.1f ms best of 5 (median %.1f; %.1f ms with the initial values); process/mrcal "
+                                    "%.2f (%.2f); median/median %.2f\n",
+                                    "board12x12", "5-term", m, proc, proc_best, mr_opt, r.opt_median_ns * 1e-6, mr_all,
+                                    proc / mr_opt, proc / mr_all, proc / (r.opt_median_ns * 1e-6));
                     else
                         std::printf("zoomcal calibrate process: %s not built or failed\n", zc_bin.c_str());
                 }
