@@ -183,15 +183,20 @@ Split split_of(const std::string &text, const io::InputLimits &lim)
     const size_t lf = text.find('\n', header_end + (n - header_end) / 2);
     if (lf == std::string::npos || lf + 1 >= n)
         return sp;
-    // Line ends before the second part: every LF, and every CR not followed by an LF.
-    size_t ends = 0, lines = 0;
-    for (size_t k = 0; k < n; k++)
-        if (text[k] == '\n' || (text[k] == '\r' && (k + 1 >= n || text[k + 1] != '\n'))) {
-            lines++;
-            if (k <= lf)
-                ends++;
-        }
-    if (lines + 1 > lim.max_records || ends + 1 > size_t(INT32_MAX))
+    // Line ends before the second part: every LF, and every CR not followed by an LF (counted
+    // one by one only in a file that has a CR at all). Lines in all: at most LFs + CRs.
+    const auto lfs_before = size_t(std::count(text.begin(), text.begin() + long(lf) + 1, '\n'));
+    const auto lfs = lfs_before + size_t(std::count(text.begin() + long(lf) + 1, text.end(), '\n'));
+    size_t crs = 0, lone_crs_before = 0;
+    if (text.find('\r') != std::string::npos)
+        for (size_t k = 0; k < n; k++)
+            if (text[k] == '\r') {
+                crs++;
+                if (k < lf && text[k + 1] != '\n')
+                    lone_crs_before++;
+            }
+    const size_t ends = lfs_before + lone_crs_before;
+    if (lfs + crs + 1 > lim.max_records || ends + 1 > size_t(INT32_MAX))
         return sp;
     sp.offset = lf + 1;
     sp.line = int(ends) + 1;
