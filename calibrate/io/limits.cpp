@@ -86,13 +86,14 @@ std::string read_file_bounded(const std::string &path, bool text, const InputLim
     // Read straight into the string, sized from the file's length where it has one (a regular
     // file), so that the text is neither copied nor grown: each growth of a large string is
     // fresh memory, and first touches cost more than the read (about 2.5 ms a MB on a virtual
-    // machine that hands pages back to its host). A pipe or device grows by 64 KiB steps.
+    // machine that hands pages back to its host). For a pipe or device the string starts at
+    // 64 KiB and grows by half its size, never past the limit + 1 (one byte more shows it passed).
     std::string out;
     size_t used = 0;
     out.resize(S_ISREG(st.st_mode) && st.st_size > 0 ? size_t(st.st_size) + 1 : size_t(65536));
     for (;;) {
         if (used == out.size())
-            out.resize(out.size() + std::max<size_t>(65536, out.size() / 2));
+            out.resize(std::min(limits.max_input_bytes + 1, out.size() + std::max<size_t>(65536, out.size() / 2)));
         ssize_t n = read(fd, &out[used], out.size() - used);
         if (n < 0 && errno == EINTR)
             continue;

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <exception>
 #include <iterator>
-#include <cstdio>
 #include <unordered_map>
 #include <unordered_set>
 #include <utility>
